@@ -1,0 +1,274 @@
+// filmcomp command line: a thin client of the engine library.
+#include <filmcomp/engine.h>
+#include <filmcomp/scene.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+using namespace filmcomp;
+
+namespace {
+
+constexpr int kExitError = 1;
+constexpr int kExitUsage = 2;
+
+const char* kUsage = R"(filmcomp - photographic depth-of-field compositor
+
+usage:
+  filmcomp render SCENE [--threads N] [--tile-size N] [--stats FILE.json]
+                        [--set ID.KEY=VALUE ...] [--quiet] [-v]
+  filmcomp validate SCENE [--set ID.KEY=VALUE ...]
+  filmcomp graph SCENE          Graphviz dot of the scene on stdout
+  filmcomp nodes                every node type with its parameters and defaults
+  filmcomp --help
+
+render options:
+  --threads N       worker threads (0 = all cores; default: the scene's settings.threads)
+  --tile-size N     tile edge in pixels (default: the scene's settings.tile_size, else 128)
+  --stats FILE      write per-node statistics as JSON
+  --set ID.KEY=VAL  override a node parameter (VAL is YAML, e.g. --set blur.size=24)
+  --quiet           no progress bar
+  -v                print what each node decided (e.g. effects skipped as nil)
+
+exit status: 0 success, 1 scene or render error, 2 command-line misuse
+)";
+
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+struct Options {
+    std::string command, scene, statsFile;
+    int threads = -1, tileSize = -1;
+    bool quiet = false, verbose = false;
+    std::vector<ParamOverride> overrides;
+};
+
+int parseCount(const std::string& flag, const char* text, int lo, int hi) {
+    char* end = nullptr;
+    long v = std::strtol(text, &end, 10);
+    if (!*text || *end || v < lo || v > hi)
+        throw UsageError(flag + " expects a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                         ", got '" + text + "'");
+    return int(v);
+}
+
+Options parseArgs(int argc, char** argv) {
+    Options o;
+    if (argc < 2) throw UsageError("missing command");
+    o.command = argv[1];
+    for (int i = 2; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto next = [&]() -> const char* {
+            if (i + 1 >= argc) throw UsageError(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--threads") o.threads = parseCount(a, next(), 0, 1024);
+        else if (a == "--tile-size") o.tileSize = parseCount(a, next(), 8, 4096);
+        else if (a == "--stats") o.statsFile = next();
+        else if (a == "--set") {
+            try {
+                o.overrides.push_back(parseOverride(next()));
+            } catch (const Error& e) {
+                throw UsageError(e.what());
+            }
+        } else if (a == "--quiet" || a == "-q") o.quiet = true;
+        else if (a == "-v" || a == "--verbose") o.verbose = true;
+        else if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "'");
+        else if (o.scene.empty()) o.scene = a;
+        else throw UsageError("unexpected argument '" + a + "'");
+    }
+    if (o.command != "nodes" && o.scene.empty()) throw UsageError(o.command + " needs a scene file");
+    return o;
+}
+
+std::string jsonString(const std::string& s) {
+    std::ostringstream os;
+    os << '"';
+    for (char c : s) {
+        if (c == '"' || c == '\\') os << '\\' << c;
+        else if (static_cast<unsigned char>(c) < 0x20) os << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(c) << std::dec;
+        else os << c;
+    }
+    return os.str() + '"';
+}
+
+void writeStats(const std::string& path, const RenderStats& stats) {
+    std::ostringstream os;
+    os << "{\n  \"nodes\": {";
+    bool first = true;
+    for (const auto& [id, s] : stats.nodes) {
+        os << (first ? "\n" : ",\n") << "    " << jsonString(id) << ": {\"tiles\": " << s.tiles
+           << ", \"skipped_tiles\": " << s.skippedTiles << ", \"seconds\": " << std::setprecision(6) << s.seconds
+           << ", \"notes\": [";
+        for (size_t i = 0; i < s.notes.size(); ++i) os << (i ? ", " : "") << jsonString(s.notes[i]);
+        os << "]}";
+        first = false;
+    }
+    os << "\n  },\n  \"seconds\": " << std::setprecision(6) << stats.seconds << "\n}\n";
+    std::error_code ec;
+    const auto parent = std::filesystem::path(path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+    std::ofstream out(path);
+    out << os.str();
+    if (!out) throw Error("cannot write statistics to '" + path + "'");
+}
+
+// A one-line bar on stderr, shown only once a render has taken a second (short renders stay quiet).
+class ProgressBar {
+public:
+    explicit ProgressBar(bool enabled) : enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
+    ~ProgressBar() {
+        if (shown_) std::fprintf(stderr, "\r%60s\r", "");
+    }
+    void update(double fraction) {
+        if (!enabled_) return;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        if (elapsed < 1.0) return;
+        const int percent = int(fraction * 100);
+        if (percent == lastPercent_) return;
+        lastPercent_ = percent;
+        shown_ = true;
+        const int width = 40, filled = int(fraction * width);
+        std::fprintf(stderr, "\r[%s%s] %3d%%  %.1fs", std::string(size_t(filled), '#').c_str(),
+                     std::string(size_t(width - filled), ' ').c_str(), percent, elapsed);
+        std::fflush(stderr);
+    }
+
+private:
+    bool enabled_;
+    std::chrono::steady_clock::time_point start_;
+    int lastPercent_ = -1;
+    bool shown_ = false;
+};
+
+int render(const Options& o) {
+    Scene scene = loadScene(o.scene, o.overrides);
+    RenderOptions ro;
+    ro.threads = o.threads >= 0 ? o.threads : scene.settings.threads;
+    ro.tileSize = o.tileSize > 0 ? o.tileSize : scene.settings.tileSize;
+    ro.cacheBytes = size_t(scene.settings.cacheMegabytes * 1024 * 1024);
+    ro.settings.camera = scene.settings.camera;
+    ProgressBar bar(!o.quiet && isatty(STDERR_FILENO));
+    ro.progress = [&bar](double f) { bar.update(f); };
+    Engine engine(scene.graph, ro);
+    try {
+        engine.renderOutputs();
+    } catch (...) {
+        if (!o.statsFile.empty()) writeStats(o.statsFile, engine.stats());
+        throw;
+    }
+    if (!o.statsFile.empty()) writeStats(o.statsFile, engine.stats());
+    if (o.verbose) {
+        const Graph& g = engine.graph();
+        for (size_t i = 0; i < g.size(); ++i) {
+            const auto& e = g.entry(i);
+            const NodeStats& s = engine.stats().nodes.at(e.decl.id);
+            std::cerr << e.decl.id << " (" << e.decl.type << "): " << s.tiles << " tiles, " << s.skippedTiles
+                      << " skipped, " << std::fixed << std::setprecision(3) << s.seconds << " s\n";
+            for (const std::string& note : s.notes) std::cerr << "  " << e.decl.type << ": " << note << "\n";
+        }
+    }
+    if (!o.quiet) {
+        const Graph& g = engine.graph();
+        for (int n : g.outputs()) {
+            const Value* file = NodeParams(g.entry(size_t(n)).decl).find("file");
+            if (file) std::cout << "wrote " << NodeParams(g.entry(size_t(n)).decl).path("file") << "\n";
+        }
+    }
+    return 0;
+}
+
+int graphviz(const Options& o) {
+    Scene scene = loadScene(o.scene, o.overrides);
+    const Graph& g = *scene.graph;
+    std::cout << "digraph filmcomp {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n";
+    for (size_t i = 0; i < g.size(); ++i) {
+        const auto& e = g.entry(i);
+        std::cout << "  " << jsonString(e.decl.id) << " [label=" << jsonString(e.decl.id + "\\n" + e.decl.type) << "];\n";
+    }
+    for (size_t i = 0; i < g.size(); ++i) {
+        const auto& e = g.entry(i);
+        const auto slots = e.node->inputSlots();
+        for (size_t s = 0; s < e.inputs.size(); ++s)
+            if (e.inputs[s] >= 0)
+                std::cout << "  " << jsonString(g.entry(size_t(e.inputs[s])).decl.id) << " -> " << jsonString(e.decl.id)
+                          << " [label=" << jsonString(slots[s]) << "];\n";
+    }
+    std::cout << "}\n";
+    return 0;
+}
+
+const char* kindName(ParamKind k) {
+    switch (k) {
+        case ParamKind::Number: return "number";
+        case ParamKind::Integer: return "integer";
+        case ParamKind::Bool: return "bool";
+        case ParamKind::String: return "string";
+        case ParamKind::Enum: return "choice";
+        case ParamKind::List: return "list";
+        case ParamKind::Map: return "map";
+        case ParamKind::Input: return "node id";
+        case ParamKind::Any: return "value";
+    }
+    return "value";
+}
+
+int listNodes() {
+    for (const NodeType& t : NodeRegistry::builtin().types()) {
+        std::cout << t.name << "\n    " << t.doc << "\n";
+        for (const ParamSpec& p : t.params) {
+            std::cout << "    " << std::left << std::setw(16) << p.name << std::setw(9) << kindName(p.kind);
+            if (p.required) std::cout << "required  ";
+            else std::cout << "default " << (p.defaultText.empty() ? "-" : p.defaultText) << "  ";
+            std::cout << p.doc << "\n";
+        }
+        std::cout << "\n";
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
+                      std::strcmp(argv[1], "help") == 0)) {
+        std::cout << kUsage;
+        return 0;
+    }
+    Options o;
+    try {
+        o = parseArgs(argc, argv);
+        if (o.command != "render" && o.command != "validate" && o.command != "graph" && o.command != "nodes")
+            throw UsageError("unknown command '" + o.command + "'");
+    } catch (const UsageError& e) {
+        std::cerr << "filmcomp: " << e.what() << "\n\n" << kUsage;
+        return kExitUsage;
+    }
+    try {
+        if (o.command == "render") return render(o);
+        if (o.command == "validate") {
+            // Beyond parsing: every node's image description, so missing files and channel
+            // mismatches are found without rendering.
+            Scene scene = loadScene(o.scene, o.overrides);
+            Engine engine(scene.graph);
+            for (size_t i = 0; i < scene.graph->size(); ++i)
+                if (!scene.graph->entry(i).node->isOutput()) engine.info(scene.graph->entry(i).decl.id);
+            std::cout << o.scene << ": ok\n";
+            return 0;
+        }
+        if (o.command == "graph") return graphviz(o);
+        return listNodes();
+    } catch (const std::exception& e) {
+        std::cerr << "filmcomp: error: " << e.what() << "\n";
+        return kExitError;
+    }
+}

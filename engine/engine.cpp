@@ -1,0 +1,441 @@
+#include <filmcomp/engine.h>
+
+#include "engine/tile_cache.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace filmcomp {
+
+using engine::CacheEntry;
+using engine::TileCache;
+using engine::TileKey;
+using engine::TileKeyHash;
+using engine::TilePtr;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+int64_t nanosSince(Clock::time_point start) {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
+}
+
+int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+// Runs node code, turning whatever it throws into an Error that names the node.
+template <class Fn>
+auto attributed(const Graph::Entry& entry, Fn fn) {
+    try {
+        return fn();
+    } catch (const Error& e) {
+        throw e.withContext(entry.decl.id, entry.decl.where);
+    } catch (const std::exception& e) {
+        throw Error(e.what(), entry.decl.where, entry.decl.id);
+    }
+}
+
+struct NodeCounters {
+    std::atomic<long long> tiles{0};
+    std::atomic<long long> skipped{0};
+    std::atomic<int64_t> nanos{0};
+};
+
+}  // namespace
+
+struct Engine::Impl {
+    std::shared_ptr<const Graph> graph;
+    RenderOptions options;
+    TileCache cache;
+    tbb::task_arena arena;
+    std::vector<std::optional<ImageInfo>> infos;
+    std::vector<char> prepared;
+    std::vector<std::vector<std::string>> notes;  // from prepare(), kept for later renders
+    std::unique_ptr<NodeCounters[]> counters;
+    RenderStats stats;
+
+    Impl(std::shared_ptr<const Graph> g, RenderOptions o)
+        : graph(std::move(g)),
+          options(std::move(o)),
+          cache(options.cacheBytes),
+          arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic),
+          infos(graph->size()),
+          prepared(graph->size(), 0),
+          notes(graph->size()),
+          counters(new NodeCounters[graph->size()]) {
+        if (options.tileSize < 1) throw Error("tile size must be positive");
+    }
+
+    const Graph::Entry& entry(int n) const { return graph->entry(size_t(n)); }
+
+    const ImageInfo& info(int n) {
+        if (!infos[size_t(n)]) {
+            std::vector<const ImageInfo*> inputs;
+            for (int src : entry(n).inputs) inputs.push_back(src >= 0 ? &info(src) : nullptr);
+            infos[size_t(n)] = attributed(entry(n), [&] { return entry(n).node->info(inputs); });
+        }
+        return *infos[size_t(n)];
+    }
+
+    // Nodes the roots depend on, in topological order.
+    std::vector<int> needed(const std::vector<int>& roots) const {
+        std::vector<char> mark(graph->size(), 0);
+        std::vector<int> stack(roots);
+        while (!stack.empty()) {
+            int n = stack.back();
+            stack.pop_back();
+            if (mark[size_t(n)]) continue;
+            mark[size_t(n)] = 1;
+            for (int src : entry(n).inputs)
+                if (src >= 0) stack.push_back(src);
+        }
+        std::vector<int> order;
+        for (int n : graph->topologicalOrder())
+            if (mark[size_t(n)]) order.push_back(n);
+        return order;
+    }
+
+    Box2i tileBox(int n, int tx, int ty) {
+        const int t = options.tileSize;
+        return intersect(Box2i{tx * t, ty * t, (tx + 1) * t, (ty + 1) * t}, info(n).dataWindow);
+    }
+
+    template <class Fn>
+    void forEachTile(int n, const Box2i& region, Fn fn) {
+        const Box2i clip = intersect(region, info(n).dataWindow);
+        if (clip.empty()) return;
+        const int t = options.tileSize;
+        for (int ty = floorDiv(clip.y0, t); ty * t < clip.y1; ++ty)
+            for (int tx = floorDiv(clip.x0, t); tx * t < clip.x1; ++tx) fn(tx, ty);
+    }
+
+    TileKey key(int n, int tx, int ty) const { return {entry(n).hash, tx, ty}; }
+
+    // The demand pass: counts how often each tile will be fetched by the requests, so that the
+    // cache keeps it exactly until its last consumer has read it. Tiles already cached are not
+    // expanded: their inputs will not be needed.
+    void demand(const std::vector<std::pair<int, Box2i>>& requests) {
+        std::unordered_set<TileKey, TileKeyHash> expanded;
+        struct Item { int node, tx, ty; };
+        std::vector<Item> stack;
+        for (const auto& [n, region] : requests)
+            forEachTile(n, region, [&](int tx, int ty) { stack.push_back({n, tx, ty}); });
+        while (!stack.empty()) {
+            const Item item = stack.back();
+            stack.pop_back();
+            const TileKey k = key(item.node, item.tx, item.ty);
+            std::shared_ptr<CacheEntry> e = cache.entry(k);
+            e->pendingUses.fetch_add(1);
+            if (!expanded.insert(k).second || e->tile) continue;
+            const Graph::Entry& en = entry(item.node);
+            const Box2i box = tileBox(item.node, item.tx, item.ty);
+            for (size_t slot = 0; slot < en.inputs.size(); ++slot) {
+                const int src = en.inputs[slot];
+                if (src < 0) continue;
+                const Box2i need = en.node->inputRegion(slot, box);
+                forEachTile(src, need, [&](int tx, int ty) { stack.push_back({src, tx, ty}); });
+            }
+        }
+    }
+
+    TilePtr compute(int n, int tx, int ty);
+
+    // Fetches a tile, computing it once however many threads ask; the caller releases it.
+    std::pair<TilePtr, std::shared_ptr<CacheEntry>> fetch(int n, int tx, int ty) {
+        std::shared_ptr<CacheEntry> e = cache.entry(key(n, tx, ty));
+        tbb::collaborative_call_once(e->once, [&] { e->tile = compute(n, tx, ty); });
+        return {e->tile, e};
+    }
+
+    // Pixels of node n over `region` (zeros outside its data window): tiles fetched in parallel.
+    ImageBuffer gather(int n, const Box2i& region, const std::function<void()>& tileDone = {}) {
+        ImageBuffer out(region, int(info(n).channels.size()));
+        std::vector<std::pair<int, int>> tiles;
+        forEachTile(n, region, [&](int tx, int ty) { tiles.emplace_back(tx, ty); });
+        tbb::parallel_for(size_t(0), tiles.size(), [&](size_t i) {
+            auto [tile, e] = fetch(n, tiles[i].first, tiles[i].second);
+            out.copyFrom(*tile);
+            cache.release(key(n, tiles[i].first, tiles[i].second), e);
+            if (tileDone) tileDone();
+        });
+        return out;
+    }
+
+    // A complete request: demand, then gather. Used for outputs and for prepare()'s analysis.
+    ImageBuffer request(int n, const Box2i& region, const std::function<void()>& tileDone = {}) {
+        prepareAll(needed({n}));
+        demand({{n, region}});
+        return gather(n, region, tileDone);
+    }
+
+    void prepareAll(const std::vector<int>& order);
+
+    void beginRender() {
+        for (size_t i = 0; i < graph->size(); ++i) {
+            counters[i].tiles = 0;
+            counters[i].skipped = 0;
+            counters[i].nanos = 0;
+        }
+        stats = RenderStats{};
+    }
+
+    void endRender(Clock::time_point start, const std::vector<int>& neededNodes) {
+        cache.endRender();
+        std::vector<char> isNeeded(graph->size(), 0);
+        for (int n : neededNodes) isNeeded[size_t(n)] = 1;
+        for (size_t i = 0; i < graph->size(); ++i) {
+            NodeStats& s = stats.nodes[graph->entry(i).decl.id];
+            s.tiles = counters[i].tiles;
+            s.skippedTiles = counters[i].skipped;
+            s.seconds = double(counters[i].nanos) * 1e-9;
+            if (isNeeded[i]) s.notes = notes[i];
+        }
+        stats.seconds = double(nanosSince(start)) * 1e-9;
+    }
+
+    // Runs a whole render with statistics and cache bookkeeping, even when it fails.
+    template <class Fn>
+    void rendering(const std::vector<int>& roots, Fn fn) {
+        const auto start = Clock::now();
+        beginRender();
+        const std::vector<int> order = needed(roots);
+        try {
+            arena.execute([&] { fn(); });
+        } catch (...) {
+            endRender(start, order);
+            throw;
+        }
+        endRender(start, order);
+    }
+
+    std::function<void()> progressCounter(size_t total) {
+        if (!options.progress || total == 0) return {};
+        auto done = std::make_shared<std::atomic<size_t>>(0);
+        auto mutex = std::make_shared<std::mutex>();
+        return [this, done, mutex, total] {
+            const size_t d = ++*done;
+            std::lock_guard<std::mutex> lock(*mutex);
+            options.progress(double(d) / double(total));
+        };
+    }
+};
+
+namespace {
+
+class PrepareContextImpl final : public PrepareContext {
+public:
+    PrepareContextImpl(Engine::Impl& engine, int node) : engine_(engine), node_(node) {}
+    bool hasInput(size_t slot) const override { return source(slot) >= 0; }
+    const ImageInfo& inputInfo(size_t slot) const override { return engine_.info(checked(slot)); }
+    const ImageInfo& outputInfo() const override { return engine_.info(node_); }
+    const RenderSettings& settings() const override { return engine_.options.settings; }
+    ImageBuffer input(size_t slot, const Box2i& region) override {
+        return engine_.request(checked(slot), region);
+    }
+    void note(const std::string& text) override { engine_.notes[size_t(node_)].push_back(text); }
+
+private:
+    int source(size_t slot) const {
+        const auto& inputs = engine_.entry(node_).inputs;
+        return slot < inputs.size() ? inputs[slot] : -1;
+    }
+    int checked(size_t slot) const {
+        const int src = source(slot);
+        if (src < 0) throw Error("input slot " + std::to_string(slot) + " is not connected");
+        return src;
+    }
+    Engine::Impl& engine_;
+    int node_;
+};
+
+// What a node sees while computing one tile. Input tiles are fetched once per context and
+// released when it ends, so demand counts match fetches exactly.
+class TileContextImpl final : public TileContext {
+public:
+    TileContextImpl(Engine::Impl& engine, int node, int tx, int ty)
+        : engine_(engine), node_(node), tx_(tx), ty_(ty), tile_(engine.tileBox(node, tx, ty)) {}
+    ~TileContextImpl() override {
+        for (auto& [k, held] : held_) engine_.cache.release(k, held.second);
+    }
+
+    const Box2i& tile() const override { return tile_; }
+    bool hasInput(size_t slot) const override { return source(slot) >= 0; }
+    const ImageInfo& inputInfo(size_t slot) const override { return engine_.info(checked(slot)); }
+    const ImageInfo& outputInfo() const override { return engine_.info(node_); }
+
+    ImageBuffer input(size_t slot, const Box2i& region) override {
+        const int src = checked(slot);
+        ImageBuffer out(region, int(engine_.info(src).channels.size()));
+        std::vector<std::pair<int, int>> tiles;
+        engine_.forEachTile(src, region, [&](int tx, int ty) { tiles.emplace_back(tx, ty); });
+        std::vector<TilePtr> got(tiles.size());
+        // Upstream tiles not computed yet are computed in parallel; nested parallelism is safe
+        // because waiting threads join the work of the tile they wait for.
+        const auto start = Clock::now();
+        tbb::parallel_for(size_t(0), tiles.size(), [&](size_t i) { got[i] = hold(src, tiles[i]); });
+        for (const TilePtr& t : got) out.copyFrom(*t);
+        waitedNanos_ += nanosSince(start);
+        return out;
+    }
+
+    ImageBuffer& output() override {
+        if (!output_) output_.emplace(tile_, int(engine_.info(node_).channels.size()));
+        return *output_;
+    }
+
+    void forwardInput(size_t slot) override {
+        const int src = checked(slot);
+        const ImageInfo& in = engine_.info(src);
+        const ImageInfo& out = engine_.info(node_);
+        if (in.channels != out.channels || in.dataWindow != out.dataWindow)
+            throw Error("internal: forwardInput needs the same channels and data window as the input");
+        const auto start = Clock::now();
+        forwarded_ = hold(src, {tx_, ty_});
+        waitedNanos_ += nanosSince(start);
+    }
+
+    TilePtr result() {
+        if (forwarded_) return forwarded_;
+        return std::make_shared<const ImageBuffer>(std::move(output()));
+    }
+    bool wasForwarded() const { return forwarded_ != nullptr; }
+    int64_t waitedNanos() const { return waitedNanos_; }
+
+private:
+    TilePtr hold(int src, std::pair<int, int> t) {
+        const TileKey k = engine_.key(src, t.first, t.second);
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            auto it = held_.find(k);
+            if (it != held_.end()) return it->second.first;
+        }
+        auto fetched = engine_.fetch(src, t.first, t.second);
+        std::lock_guard<std::mutex> lock(mutex_);
+        auto [it, inserted] = held_.emplace(k, fetched);
+        if (!inserted) engine_.cache.release(k, fetched.second);  // another thread of ours got it
+        return it->second.first;
+    }
+    int source(size_t slot) const {
+        const auto& inputs = engine_.entry(node_).inputs;
+        return slot < inputs.size() ? inputs[slot] : -1;
+    }
+    int checked(size_t slot) const {
+        const int src = source(slot);
+        if (src < 0) throw Error("input slot " + std::to_string(slot) + " is not connected");
+        return src;
+    }
+
+    Engine::Impl& engine_;
+    int node_, tx_, ty_;
+    Box2i tile_;
+    std::optional<ImageBuffer> output_;
+    TilePtr forwarded_;
+    std::mutex mutex_;
+    std::unordered_map<TileKey, std::pair<TilePtr, std::shared_ptr<CacheEntry>>, TileKeyHash> held_;
+    std::atomic<int64_t> waitedNanos_{0};
+};
+
+}  // namespace
+
+TilePtr Engine::Impl::compute(int n, int tx, int ty) {
+    const Graph::Entry& en = entry(n);
+    TileContextImpl ctx(*this, n, tx, ty);
+    const auto start = Clock::now();
+    attributed(en, [&] { en.node->compute(ctx); return 0; });
+    NodeCounters& c = counters[size_t(n)];
+    c.nanos += nanosSince(start) - ctx.waitedNanos();
+    c.tiles += 1;
+    if (ctx.wasForwarded()) c.skipped += 1;
+    return ctx.result();
+}
+
+void Engine::Impl::prepareAll(const std::vector<int>& order) {
+    for (int n : order) {
+        info(n);
+        if (prepared[size_t(n)]) continue;
+        prepared[size_t(n)] = 1;
+        PrepareContextImpl ctx(*this, n);
+        const auto start = Clock::now();
+        try {
+            attributed(entry(n), [&] { entry(n).node->prepare(ctx); return 0; });
+        } catch (...) {
+            prepared[size_t(n)] = 0;
+            notes[size_t(n)].clear();
+            throw;
+        }
+        counters[size_t(n)].nanos += nanosSince(start);
+    }
+}
+
+Engine::Engine(std::shared_ptr<const Graph> graph, RenderOptions options)
+    : impl_(std::make_unique<Impl>(std::move(graph), std::move(options))) {}
+
+Engine::~Engine() = default;
+
+const Graph& Engine::graph() const { return *impl_->graph; }
+
+namespace {
+int nodeIndex(const Graph& graph, const std::string& id) {
+    const int n = graph.find(id);
+    if (n < 0) throw Error("no node '" + id + "' in the graph");
+    return n;
+}
+}  // namespace
+
+ImageInfo Engine::info(const std::string& nodeId) { return impl_->info(nodeIndex(*impl_->graph, nodeId)); }
+
+ImageBuffer Engine::render(const std::string& nodeId, const Box2i& region) {
+    const int n = nodeIndex(*impl_->graph, nodeId);
+    ImageBuffer result;
+    impl_->rendering({n}, [&] {
+        const Box2i box = region.empty() ? impl_->info(n).dataWindow : region;
+        size_t tiles = 0;
+        impl_->forEachTile(n, box, [&](int, int) { ++tiles; });
+        result = impl_->request(n, box, impl_->progressCounter(tiles));
+    });
+    return result;
+}
+
+void Engine::renderOutputs(const std::vector<std::string>& outputs) {
+    std::vector<int> sinks;
+    for (const std::string& id : outputs) {
+        const int n = nodeIndex(*impl_->graph, id);
+        if (!impl_->entry(n).node->isOutput())
+            throw Error("'" + id + "' is a " + impl_->entry(n).decl.type + " node, not an output");
+        sinks.push_back(n);
+    }
+    if (outputs.empty()) sinks = impl_->graph->outputs();
+    if (sinks.empty()) throw Error("the graph has no output (Write) node to render");
+
+    impl_->rendering(sinks, [&] {
+        impl_->prepareAll(impl_->needed(sinks));
+        // One demand pass for all outputs, so tiles they share are computed once.
+        std::vector<std::pair<int, Box2i>> requests;
+        size_t tiles = 0;
+        for (int n : sinks) {
+            requests.emplace_back(n, impl_->info(n).dataWindow);
+            impl_->forEachTile(n, impl_->info(n).dataWindow, [&](int, int) { ++tiles; });
+        }
+        impl_->demand(requests);
+        const auto progress = impl_->progressCounter(tiles);
+        for (int n : sinks) {
+            const ImageBuffer image = impl_->gather(n, impl_->info(n).dataWindow, progress);
+            const Graph::Entry& en = impl_->entry(n);
+            const auto start = Clock::now();
+            attributed(en, [&] { en.node->writeOutput(image, impl_->info(n)); return 0; });
+            impl_->counters[size_t(n)].nanos += nanosSince(start);
+        }
+    });
+}
+
+const RenderStats& Engine::stats() const { return impl_->stats; }
+
+}  // namespace filmcomp

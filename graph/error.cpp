@@ -1,0 +1,30 @@
+#include <filmcomp/error.h>
+
+namespace filmcomp {
+
+std::string SourceLocation::str() const {
+    if (!known()) return file;
+    return file + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
+namespace {
+std::string compose(const std::string& message, const SourceLocation& where, const std::string& nodeId) {
+    std::string text;
+    if (!where.str().empty()) text += where.str() + ": ";
+    if (!nodeId.empty()) text += "node '" + nodeId + "': ";
+    return text + message;
+}
+}  // namespace
+
+Error::Error(const std::string& message, SourceLocation where, std::string nodeId)
+    : std::runtime_error(compose(message, where, nodeId)),
+      message_(message),
+      where_(std::move(where)),
+      nodeId_(std::move(nodeId)) {}
+
+Error Error::withContext(const std::string& nodeId, const SourceLocation& where) const {
+    return Error(message_, where_.known() || !where_.file.empty() ? where_ : where,
+                 nodeId_.empty() ? nodeId : nodeId_);
+}
+
+}  // namespace filmcomp

@@ -1,0 +1,36 @@
+#pragma once
+// Errors are exceptions carrying where in a scene file they come from, so every message the user
+// sees reads "scene.yaml:12:5: node 'blur': ...". Code built without a scene file leaves the
+// location empty and the message still names the node.
+#include <stdexcept>
+#include <string>
+
+namespace filmcomp {
+
+struct SourceLocation {
+    std::string file;
+    int line = 0;    // 1-based; 0 = unknown
+    int column = 0;  // 1-based; 0 = unknown
+
+    bool known() const { return line > 0; }
+    std::string str() const;  // "file:line:column", or "" when unknown
+};
+
+class Error : public std::runtime_error {
+public:
+    Error(const std::string& message, SourceLocation where = {}, std::string nodeId = {});
+
+    const std::string& message() const { return message_; }
+    const SourceLocation& where() const { return where_; }
+    const std::string& nodeId() const { return nodeId_; }
+
+    // The same error, attributed to a node and/or a location if it had none yet.
+    Error withContext(const std::string& nodeId, const SourceLocation& where) const;
+
+private:
+    std::string message_;
+    SourceLocation where_;
+    std::string nodeId_;
+};
+
+}  // namespace filmcomp

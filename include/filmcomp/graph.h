@@ -1,0 +1,52 @@
+#pragma once
+// An immutable, validated node graph. Built from declarations (by the scene loader or by code);
+// construction checks types, parameters, connections and cycles, so a Graph that exists is sound.
+#include <filmcomp/node.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace filmcomp {
+
+class Graph {
+public:
+    struct Entry {
+        std::unique_ptr<Node> node;
+        NodeDecl decl;
+        std::vector<int> inputs;  // per input slot: index of the source node, -1 if unconnected
+        uint64_t hash = 0;        // hash(type, parameters, input hashes): the cache identity
+    };
+
+    // Throws filmcomp::Error (with the declaration's location) on any problem.
+    static std::shared_ptr<const Graph> build(std::vector<NodeDecl> decls,
+                                              const NodeRegistry& registry = NodeRegistry::builtin());
+
+    size_t size() const { return entries_.size(); }
+    const Entry& entry(size_t index) const { return entries_[index]; }
+    int find(const std::string& id) const;  // -1 when absent
+    const std::vector<int>& topologicalOrder() const { return order_; }
+    std::vector<int> outputs() const;  // the sink (Write) nodes, in declaration order
+
+private:
+    Graph() = default;
+    std::vector<Entry> entries_;
+    std::vector<int> order_;
+};
+
+// Convenience for building graphs in code without a scene file:
+//   GraphBuilder g;
+//   g.add("plate", "Checkerboard", {{"size", Value(Value::List{512, 512})}});
+//   g.add("soft", "Defocus", {{"in", "plate"}, {"size", 12}});
+//   auto graph = g.build();
+class GraphBuilder {
+public:
+    GraphBuilder& add(std::string id, std::string type, Value::Map params = {});
+    std::shared_ptr<const Graph> build(const NodeRegistry& registry = NodeRegistry::builtin()) const;
+
+private:
+    std::vector<NodeDecl> decls_;
+};
+
+}  // namespace filmcomp

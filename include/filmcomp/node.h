@@ -1,0 +1,151 @@
+#pragma once
+// The node contract. A node says *what* an image is (info, which input pixels a tile needs, how a
+// tile is computed); the engine alone decides order, threads and caching (Halide's split). Nodes
+// never see tiles of other nodes except through the contexts below.
+#include <filmcomp/error.h>
+#include <filmcomp/image.h>
+#include <filmcomp/value.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace filmcomp {
+
+enum class ParamKind { Number, Integer, Bool, String, Enum, List, Map, Input, Any };
+
+struct ParamSpec {
+    std::string name;
+    ParamKind kind = ParamKind::Any;
+    std::string defaultText;  // shown by `filmcomp nodes`; "" = no default
+    std::string doc;
+    bool required = false;
+    std::vector<std::string> choices;  // for ParamKind::Enum
+};
+
+// Everything a node is constructed from: its declaration plus where relative paths resolve.
+struct NodeDecl {
+    std::string id;
+    std::string type;
+    Value::Map params;
+    SourceLocation where;
+    std::string baseDir;  // folder that relative file paths are relative to ("" = current dir)
+};
+
+// Read access to a declaration's parameters with defaults; errors point at the offending value.
+class NodeParams {
+public:
+    explicit NodeParams(const NodeDecl& decl) : decl_(decl) {}
+    const NodeDecl& decl() const { return decl_; }
+    const Value* find(const std::string& name) const;
+    bool has(const std::string& name) const { return find(name) != nullptr; }
+    double number(const std::string& name, double fallback) const;
+    int integer(const std::string& name, int fallback) const;
+    bool boolean(const std::string& name, bool fallback) const;
+    std::string string(const std::string& name, const std::string& fallback) const;
+    std::string choice(const std::string& name, const std::vector<std::string>& choices,
+                       const std::string& fallback) const;
+    std::vector<double> numbers(const std::string& name, std::vector<double> fallback) const;
+    std::string path(const std::string& name) const;  // required file path, resolved
+    SourceLocation where(const std::string& name) const;  // the value's location, else the node's
+    [[noreturn]] void fail(const std::string& name, const std::string& message) const;
+
+private:
+    const NodeDecl& decl_;
+};
+
+// Per-render facts nodes may consult, e.g. the physical camera declared once in the scene.
+struct RenderSettings {
+    Value camera;  // settings.camera of the scene (a map), or null
+};
+
+class PrepareContext {
+public:
+    virtual ~PrepareContext() = default;
+    virtual bool hasInput(size_t slot) const = 0;
+    virtual const ImageInfo& inputInfo(size_t slot) const = 0;
+    virtual const ImageInfo& outputInfo() const = 0;
+    virtual const RenderSettings& settings() const = 0;
+    // Pixels of an input over `region` (zeros outside its data window), computed through the
+    // engine like any other request. For whole-image analysis such as a depth range.
+    virtual ImageBuffer input(size_t slot, const Box2i& region) = 0;
+    // A line for `--stats` and `render -v`, e.g. why the node has nothing to do in this render.
+    virtual void note(const std::string& text) = 0;
+};
+
+class TileContext {
+public:
+    virtual ~TileContext() = default;
+    virtual const Box2i& tile() const = 0;  // the output box to fill (within the data window)
+    virtual bool hasInput(size_t slot) const = 0;
+    virtual const ImageInfo& inputInfo(size_t slot) const = 0;
+    virtual const ImageInfo& outputInfo() const = 0;
+    // Input pixels over `region`, which must lie within inputRegion(slot, tile()).
+    virtual ImageBuffer input(size_t slot, const Box2i& region) = 0;
+    // The output buffer (tile() x output channels, zero-filled on first call).
+    virtual ImageBuffer& output() = 0;
+    // Deliver the input's tile unchanged instead of computing: counted as a skipped tile. Needs the
+    // same channels and data window as the input.
+    virtual void forwardInput(size_t slot) = 0;
+};
+
+class Node {
+public:
+    explicit Node(const NodeDecl& decl) : id_(decl.id), type_(decl.type), where_(decl.where) {}
+    virtual ~Node() = default;
+    Node(const Node&) = delete;
+    Node& operator=(const Node&) = delete;
+
+    const std::string& id() const { return id_; }
+    const std::string& type() const { return type_; }
+    const SourceLocation& where() const { return where_; }
+
+    // Names of the parameters that hold input node ids, in slot order (e.g. {"in", "b"}).
+    virtual std::vector<std::string> inputSlots() const { return {"in"}; }
+    // Slots that may stay unconnected.
+    virtual bool inputOptional(size_t /*slot*/) const { return false; }
+
+    // Region of definition and channels, from the inputs' (nullptr for unconnected slots).
+    virtual ImageInfo info(const std::vector<const ImageInfo*>& inputs) const = 0;
+    // Once per render, before any tile of this node: whole-image analysis. May cache results in
+    // the node (renders of one graph are sequential).
+    virtual void prepare(PrepareContext& /*ctx*/) {}
+    // Input region needed to compute `outputTile`; the default reads the same box (OpenFX's
+    // "region of interest is the requested region"). Scatter nodes pad by their reach.
+    virtual Box2i inputRegion(size_t /*slot*/, const Box2i& outputTile) const { return outputTile; }
+    virtual void compute(TileContext& ctx) const = 0;
+
+    // Sinks (Write): the engine assembles the input's whole data window and hands it over.
+    virtual bool isOutput() const { return false; }
+    virtual void writeOutput(const ImageBuffer& /*image*/, const ImageInfo& /*info*/) const {}
+
+    [[noreturn]] void fail(const std::string& message) const { throw Error(message, where_, id_); }
+
+private:
+    std::string id_;
+    std::string type_;
+    SourceLocation where_;
+};
+
+struct NodeType {
+    std::string name;
+    std::string doc;
+    std::vector<ParamSpec> params;  // every key the node accepts besides id/type
+    std::function<std::unique_ptr<Node>(const NodeDecl&)> create;
+};
+
+// The catalogue of node types. The built-in ones are listed in nodes/registry.cpp; embedding
+// programs may add their own before building graphs.
+class NodeRegistry {
+public:
+    static NodeRegistry& builtin();
+    void add(NodeType type);
+    const NodeType* find(const std::string& name) const;
+    const std::vector<NodeType>& types() const { return types_; }
+
+private:
+    std::vector<NodeType> types_;
+};
+
+}  // namespace filmcomp

@@ -1,0 +1,420 @@
+#include "nodes/defocus.h"
+
+#include "nodes/film_space.h"
+#include "nodes/kernels/exact_accumulator.h"
+#include "nodes/kernels/reference_splat.h"
+#include "nodes/kernels/stain.h"
+
+#include <OpenImageIO/imagebuf.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+namespace filmcomp::nodes {
+
+namespace {
+
+using kernels::ApertureShape;
+using kernels::ExactAccumulator;
+using kernels::Stain;
+using kernels::StainBank;
+
+// ---- Parameters -------------------------------------------------------------------------
+
+ApertureShape readAperture(const NodeParams& p) {
+    const Value* a = p.find("aperture");
+    try {
+        if (!a) return ApertureShape::fromBezier(kernels::polygonAperture(6, 0, 0));
+        for (const auto& [key, v] : a->asMap())
+            if (key != "blades" && key != "rotation" && key != "roundness" && key != "bezier" && key != "image")
+                throw Error("unknown aperture key '" + key + "' (blades, rotation, roundness | bezier | image)", v.where);
+        if (const Value* bezier = a->find("bezier")) {
+            if (a->asMap().size() != 1) throw Error("'bezier' stands alone in an aperture", bezier->where);
+            kernels::BezierPath path;
+            for (const Value& pt : bezier->asList()) {
+                std::vector<double> xy = pt.asNumbers();
+                if (xy.size() != 2) throw Error("each Bezier point is [x, y]", pt.where);
+                if (std::fabs(xy[0]) > 1 || std::fabs(xy[1]) > 1)
+                    throw Error("Bezier points lie in the unit square [-1, 1]^2", pt.where);
+                path.points.push_back({xy[0], xy[1]});
+            }
+            return ApertureShape::fromBezier(path);
+        }
+        if (const Value* image = a->find("image")) {
+            if (a->asMap().size() != 1) throw Error("'image' stands alone in an aperture", image->where);
+            NodeDecl fileDecl = p.decl();
+            fileDecl.params = {{"file", *image}};
+            const std::string file = NodeParams(fileDecl).path("file");
+            OIIO::ImageBuf buf(file);
+            if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT))
+                throw Error("cannot read aperture image '" + file + "': " + buf.geterror(), image->where);
+            const OIIO::ImageSpec& spec = buf.spec();
+            // Alpha when there is one, else the first channel: > 0.5 is inside.
+            const int channel = spec.alpha_channel >= 0 ? spec.alpha_channel : 0;
+            std::vector<uint8_t> inside(size_t(spec.width) * size_t(spec.height));
+            for (int y = 0; y < spec.height; ++y)
+                for (int x = 0; x < spec.width; ++x)
+                    inside[size_t(y) * size_t(spec.width) + size_t(x)] =
+                        buf.getchannel(spec.x + x, spec.y + y, 0, channel) > 0.5f;
+            return ApertureShape::fromMask(spec.width, spec.height, std::move(inside));
+        }
+        const Value* blades = a->find("blades");
+        const int n = blades ? blades->asInt() : 6;
+        if (n != 0 && n < 3) throw Error("blades must be 0 (a circle) or at least 3", blades->where);
+        const Value* roundness = a->find("roundness");
+        const double r = roundness ? roundness->asFiniteNumber() : 0.0;
+        if (r < 0 || r > 1) throw Error("roundness goes from 0 (straight blades) to 1 (circle)", roundness->where);
+        const Value* rotation = a->find("rotation");
+        return ApertureShape::fromBezier(kernels::polygonAperture(n, rotation ? rotation->asFiniteNumber() : 0.0, r));
+    } catch (const std::invalid_argument& e) {
+        p.fail("aperture", e.what());
+    } catch (const Error& e) {
+        throw Error("'aperture': " + e.message(), e.where().known() ? e.where() : p.where("aperture"), p.decl().id);
+    }
+}
+
+// Thin-lens camera: diameter_px = f^2 |z - D| / (N z (D - f)) * 1000 / W * width, f = F / 1000.
+struct ThinLens {
+    double focalMm = 50, fstop = 2.8, focus = 5, sensorWidthMm = 36;
+    double metresPerUnit = 1;  // depth_units
+
+    static ThinLens fromMap(const Value& camera, double metresPerUnit) {
+        ThinLens lens;
+        lens.metresPerUnit = metresPerUnit;
+        for (const auto& [key, v] : camera.asMap()) {
+            if (key == "focal_length_mm") lens.focalMm = v.asFiniteNumber();
+            else if (key == "fstop") lens.fstop = v.asFiniteNumber();
+            else if (key == "focus_distance") lens.focus = v.asFiniteNumber();
+            else if (key == "sensor_width_mm") lens.sensorWidthMm = v.asFiniteNumber();
+            else if (key != "shutter")  // the scene camera's shutter belongs to MotionBlur
+                throw Error("unknown camera key '" + key +
+                                "' (focal_length_mm, fstop, focus_distance, sensor_width_mm)", v.where);
+        }
+        const double f = lens.focalMm / 1000, d = lens.focus * metresPerUnit;
+        if (!(lens.focalMm > 0) || !(lens.fstop > 0) || !(lens.sensorWidthMm > 0) || !(lens.focus > 0))
+            throw Error("focal_length_mm, fstop, focus_distance and sensor_width_mm must be positive", camera.where);
+        if (f >= d)
+            throw Error("the focal length (" + std::to_string(f) + " m) must be shorter than the focus distance (" +
+                            std::to_string(d) + " m): nothing could be in focus",
+                        camera.where);
+        return lens;
+    }
+
+    // Signed: positive behind the focus plane, negative in front (where the stain is inverted).
+    double signedDiameter(double depth, double imageWidth) const {
+        const double f = focalMm / 1000, d = focus * metresPerUnit;
+        const double scale = f * f / (fstop * (d - f)) * 1000 / sensorWidthMm * imageWidth;
+        if (std::isinf(depth) && depth > 0) return scale;  // the limit z -> infinity
+        const double z = depth * metresPerUnit;
+        return scale * (z - d) / z;
+    }
+};
+
+// Artist curve: piecewise linear through [depth, diameter] points, constant beyond the ends.
+struct DepthCurve {
+    std::vector<std::pair<double, double>> points;
+
+    double diameter(double depth) const {
+        if (depth <= points.front().first) return points.front().second;
+        if (depth >= points.back().first) return points.back().second;
+        auto it = std::upper_bound(points.begin(), points.end(), depth,
+                                   [](double z, const auto& pt) { return z < pt.first; });
+        const auto& [z1, d1] = *it;
+        const auto& [z0, d0] = *(it - 1);
+        return d0 + (d1 - d0) * (depth - z0) / (z1 - z0);
+    }
+};
+
+double unitsToMetres(const NodeParams& p) {
+    const std::string u = p.choice("depth_units", {"m", "cm", "mm", "in", "ft"}, "m");
+    return u == "m" ? 1 : u == "cm" ? 0.01 : u == "mm" ? 0.001 : u == "in" ? 0.0254 : 0.3048;
+}
+
+enum class StainMode { Binary, Energy };
+enum class Quality { Exact, Reference };
+
+// ---- The node -----------------------------------------------------------------------------
+
+class Defocus final : public Node {
+public:
+    explicit Defocus(const NodeDecl& decl) : Node(decl), shape_(readAperture(NodeParams(decl))) {
+        NodeParams p(decl);
+        depthChannel_ = p.string("depth_channel", "");
+        stainMode_ = p.choice("stain", {"binary", "energy"}, "binary") == "energy" ? StainMode::Energy : StainMode::Binary;
+        quality_ = p.choice("quality", {"exact", "reference"}, "exact") == "reference" ? Quality::Reference : Quality::Exact;
+        levels_ = p.integer("levels", 256);
+        if (levels_ < 2 || levels_ > 4096) p.fail("levels", "must be from 2 to 4096");
+        if (p.has("max_size")) {
+            maxSize_ = p.number("max_size", 0);
+            if (maxSize_ < 0 || maxSize_ > kernels::kMaxStainDiameter)
+                p.fail("max_size", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter)) + " pixels");
+        }
+        if (p.has("size")) {
+            size_ = p.number("size", 0);
+            if (size_ < 0 || size_ > kernels::kMaxStainDiameter)
+                p.fail("size", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter)) + " pixels");
+        }
+        if (const Value* curve = p.find("curve")) {
+            const Value* points = curve->find("points");
+            if (!points || curve->asMap().size() != 1) p.fail("curve", "expected {points: [[depth, diameter], ...]}");
+            DepthCurve c;
+            try {
+                for (const Value& pt : points->asList()) {
+                    std::vector<double> zd = pt.asNumbers();
+                    if (zd.size() != 2 || !std::isfinite(zd[0]) || !std::isfinite(zd[1]) || zd[1] < 0)
+                        throw Error("each point is [depth, diameter >= 0]", pt.where);
+                    if (!c.points.empty() && zd[0] <= c.points.back().first)
+                        throw Error("depths must increase from point to point", pt.where);
+                    c.points.emplace_back(zd[0], zd[1]);
+                }
+            } catch (const Error& e) {
+                throw Error("'curve': " + e.message(), e.where(), decl.id);
+            }
+            if (c.points.empty()) p.fail("curve", "needs at least one point");
+            curve_ = c;
+        }
+        if (const Value* camera = p.find("camera")) {
+            if (curve_) p.fail("camera", "give either curve or camera, not both");
+            if (camera->isString()) {
+                if (camera->asString() != "scene") p.fail("camera", "expected a camera map or 'scene'");
+                cameraFromScene_ = true;
+            } else {
+                try {
+                    lens_ = ThinLens::fromMap(*camera, unitsToMetres(p));
+                } catch (const Error& e) {
+                    throw Error("'camera': " + e.message(), e.where(), decl.id);
+                }
+            }
+        }
+        metresPerUnit_ = unitsToMetres(p);
+        const bool mapsDepth = curve_ || lens_ || cameraFromScene_;
+        if (p.has("size") && (mapsDepth || p.has("depth")))
+            p.fail("size", "size is the constant diameter used without depth; with depth give curve or camera");
+        if (p.has("depth") && !mapsDepth) p.fail("depth", "needs curve or camera to turn depth into a diameter");
+        if (!p.has("size") && !mapsDepth) fail("needs size (constant blur) or curve/camera (depth-driven blur)");
+    }
+
+    std::vector<std::string> inputSlots() const override { return {"in", "depth"}; }
+    bool inputOptional(size_t slot) const override { return slot == 1; }
+
+    ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
+        const ImageInfo& src = *in[0];
+        if (src.channels.empty()) fail("the input has no channels");
+        return src;
+    }
+
+    void prepare(PrepareContext& ctx) override {
+        const ImageInfo& src = ctx.inputInfo(0);
+        imageWidth_ = src.format.width();
+        if (cameraFromScene_) {
+            if (!ctx.settings().camera.isMap()) fail("camera: scene, but the scene has no settings.camera");
+            try {
+                lens_ = ThinLens::fromMap(ctx.settings().camera, metresPerUnit_);
+            } catch (const Error& e) {
+                throw Error("settings.camera: " + e.message(), e.where());
+            }
+        }
+        resolveChannels(ctx);
+        double maxDiameter = size_;
+        if (depthDriven()) {
+            if (maxSize_) {
+                maxDiameter = *maxSize_;
+            } else {
+                // The default max_size: the largest diameter this frame's depths produce.
+                const ImageBuffer depth = ctx.input(depthSlot_, ctx.inputInfo(depthSlot_).dataWindow);
+                maxDiameter = 0;
+                const size_t n = depth.pixelCount(), stride = size_t(depth.channels());
+                for (size_t i = 0; i < n; ++i)
+                    maxDiameter = std::max(maxDiameter, std::fabs(signedDiameter(depth.data()[i * stride + size_t(depthIndex_)])));
+                if (maxDiameter > kernels::kMaxStainDiameter) {
+                    ctx.note("stains clamped to the " + std::to_string(int(kernels::kMaxStainDiameter)) +
+                             " px maximum (the depths ask for " + std::to_string(int(maxDiameter)) + " px)");
+                    maxDiameter = kernels::kMaxStainDiameter;
+                }
+            }
+        }
+        bank_ = std::make_shared<StainBank>(shape_, maxDiameter, levels_);
+        // In front of the focus plane a thin lens images the aperture upside down (point-reflected).
+        if (lens_) flippedBank_ = std::make_shared<std::vector<Stain>>(flipAll(*bank_));
+        if (bank_->maxReach() == 0) ctx.note("every stain is 1 pixel: nothing to blur, tiles passed through");
+    }
+
+    Box2i inputRegion(size_t, const Box2i& tile) const override { return tile.padded(bank_ ? bank_->maxReach() : 0); }
+
+    void compute(TileContext& ctx) const override {
+        const int reach = bank_->maxReach();
+        if (reach == 0) return ctx.forwardInput(0);
+        const Box2i& tile = ctx.tile();
+        const Box2i region = intersect(tile.padded(reach), ctx.inputInfo(0).dataWindow);
+        const ImageBuffer src = ctx.input(0, region);
+        const std::vector<const Stain*> stains = stainsFor(ctx, region, src);
+        if (std::all_of(stains.begin(), stains.end(), [](const Stain* s) { return s->reach == 0; }))
+            return ctx.forwardInput(0);  // only 1-pixel stains reach this tile: nothing to simulate
+
+        const int nsrc = src.channels();
+        const int nacc = int(scattered_.size()) + (normalise_ ? 1 : 0);
+        std::vector<float> values(static_cast<size_t>(nacc));
+        std::vector<float> sums(size_t(tile.area()) * size_t(nacc));
+        auto sourceValues = [&](const float* px, const Stain& stain) {
+            // Energy mode spreads a pixel's light over its stain instead of repeating it.
+            const float share = stainMode_ == StainMode::Energy ? float(1.0 / double(stain.pixelCount)) : 1.0f;
+            for (size_t k = 0; k < scattered_.size(); ++k) values[k] = finiteValue(px[scattered_[k]]) * share;
+            if (normalise_) values[scattered_.size()] = share;
+        };
+        if (quality_ == Quality::Exact) {
+            ExactAccumulator acc(tile, nacc);
+            size_t i = 0;
+            for (int y = region.y0; y < region.y1; ++y)
+                for (int x = region.x0; x < region.x1; ++x, ++i) {
+                    sourceValues(src.pixel(x, y), *stains[i]);
+                    acc.splat(x, y, *stains[i], values.data());
+                }
+            acc.resolve(sums.data(), size_t(nacc), size_t(nacc) * size_t(tile.width()));
+        } else {
+            std::vector<double> acc(sums.size(), 0.0);
+            size_t i = 0;
+            for (int y = region.y0; y < region.y1; ++y)
+                for (int x = region.x0; x < region.x1; ++x, ++i) {
+                    sourceValues(src.pixel(x, y), *stains[i]);
+                    kernels::referenceSplat(acc.data(), tile, nacc, x, y, *stains[i], values.data());
+                }
+            for (size_t k = 0; k < acc.size(); ++k) sums[k] = float(std::clamp(acc[k], -double(FLT_MAX), double(FLT_MAX)));
+        }
+
+        ImageBuffer& out = ctx.output();
+        for (int y = tile.y0; y < tile.y1; ++y)
+            for (int x = tile.x0; x < tile.x1; ++x) {
+                const float* sum = sums.data() + (size_t(y - tile.y0) * size_t(tile.width()) + size_t(x - tile.x0)) * size_t(nacc);
+                const float* in = src.pixel(x, y);
+                float* o = out.pixel(x, y);
+                std::copy(in, in + nsrc, o);  // unblurred channels (Z...) pass through
+                // Ordinary images: divide by the coverage that arrived, so flat stays flat at the
+                // borders too; a pixel no stain covers (an aperture missing its centre) is 0.
+                const float coverage = normalise_ ? sum[scattered_.size()] : 1.0f;
+                for (size_t k = 0; k < scattered_.size(); ++k)
+                    o[scattered_[k]] = normalise_ ? (coverage > 0 ? sum[k] / coverage : 0.0f) : sum[k];
+            }
+    }
+
+private:
+    bool depthDriven() const { return depthSlot_ >= 0; }
+
+    static float finiteValue(float v) {
+        if (std::isnan(v)) return 0.f;
+        if (std::isinf(v)) return std::copysign(FLT_MAX, v);
+        return v;
+    }
+
+    // Which slot holds depth, which channel is depth, what is scattered, whether to normalise.
+    void resolveChannels(PrepareContext& ctx) {
+        const ImageInfo& src = ctx.inputInfo(0);
+        const bool mapsDepth = curve_ || lens_;
+        depthSlot_ = -1;
+        if (ctx.hasInput(1)) depthSlot_ = 1;
+        else if (mapsDepth) depthSlot_ = 0;
+        if (depthSlot_ >= 0) {
+            const ImageInfo& d = ctx.inputInfo(size_t(depthSlot_));
+            const std::string wanted = depthChannel_.empty() ? "Z" : depthChannel_;
+            depthIndex_ = d.channelIndex(wanted);
+            if (depthIndex_ < 0 && depthChannel_.empty() && depthSlot_ == 1 && d.channels.size() == 1) depthIndex_ = 0;
+            if (depthIndex_ < 0)
+                fail(depthSlot_ == 1 ? "the depth input has no channel '" + wanted + "'"
+                                     : "curve/camera given but the input has no '" + wanted +
+                                           "' channel (connect depth: or set depth_channel)");
+        }
+        scattered_.clear();
+        normalise_ = !isFilmSpace(src);
+        if (!normalise_) {
+            for (const std::string& name : filmWeightedChannels(src)) scattered_.push_back(src.channelIndex(name));
+        } else {
+            for (size_t c = 0; c < src.channels.size(); ++c)
+                if (!(depthSlot_ == 0 && int(c) == depthIndex_) && src.channels[c] != "Z") scattered_.push_back(int(c));
+        }
+        if (int(scattered_.size()) + 1 > ExactAccumulator::kMaxChannels)
+            fail("too many channels to blur (at most " + std::to_string(ExactAccumulator::kMaxChannels - 1) + ")");
+    }
+
+    double signedDiameter(float depth) const {
+        if (std::isnan(depth)) return 0;  // no depth: left sharp
+        if (lens_) return depth > 0 ? lens_->signedDiameter(depth, imageWidth_) : 0;  // behind the lens: no image
+        return curve_->diameter(depth);
+    }
+
+    // The stain of every source pixel of `region`, row-major.
+    std::vector<const Stain*> stainsFor(TileContext& ctx, const Box2i& region, const ImageBuffer& src) const {
+        std::vector<const Stain*> stains(size_t(region.area()), &bank_->stain(bank_->levelFor(size_)));
+        if (!depthDriven()) return stains;
+        const ImageBuffer depthBuf = depthSlot_ == 0 ? ImageBuffer() : ctx.input(size_t(depthSlot_), region);
+        const ImageBuffer& depth = depthSlot_ == 0 ? src : depthBuf;
+        size_t i = 0;
+        for (int y = region.y0; y < region.y1; ++y)
+            for (int x = region.x0; x < region.x1; ++x, ++i) {
+                const double d = signedDiameter(depth.pixel(x, y)[depthIndex_]);
+                const int level = bank_->levelFor(std::fabs(d));
+                stains[i] = d < 0 && flippedBank_ ? &(*flippedBank_)[size_t(level)] : &bank_->stain(level);
+            }
+        return stains;
+    }
+
+    static std::vector<Stain> flipAll(const StainBank& bank) {
+        std::vector<Stain> out;
+        for (int level = 0; level < bank.levels(); ++level) {
+            std::vector<kernels::Span> spans;
+            for (const kernels::Span& s : bank.stain(level).spans) spans.push_back({-s.dy, 1 - s.x1, 1 - s.x0, s.weight});
+            out.push_back(kernels::stainFromSpans(std::move(spans)));
+        }
+        return out;
+    }
+
+    ApertureShape shape_;
+    std::string depthChannel_;
+    StainMode stainMode_ = StainMode::Binary;
+    Quality quality_ = Quality::Exact;
+    int levels_ = 256;
+    double size_ = 0;
+    std::optional<double> maxSize_;
+    std::optional<DepthCurve> curve_;
+    std::optional<ThinLens> lens_;
+    bool cameraFromScene_ = false;
+    double metresPerUnit_ = 1;
+
+    // Per render, set by prepare().
+    double imageWidth_ = 0;
+    int depthSlot_ = -1, depthIndex_ = -1;
+    std::vector<int> scattered_;
+    bool normalise_ = true;
+    std::shared_ptr<StainBank> bank_;
+    std::shared_ptr<std::vector<Stain>> flippedBank_;
+};
+
+}  // namespace
+
+NodeType defocusNodeType() {
+    return {"Defocus",
+            "Photographic depth-of-field blur: every pixel scatters through an aperture stain. On film-space "
+            "input every weighted channel (incl. film.L) is scattered; on ordinary input the result is divided "
+            "by the coverage that arrived. Z passes through unblurred.",
+            {{"in", ParamKind::Input, "", "image to blur", true},
+             {"size", ParamKind::Number, "-", "constant stain diameter in px (corner to corner), when there is no depth"},
+             {"aperture", ParamKind::Map, "{blades: 6, rotation: 0, roundness: 0}",
+              "{blades: N (0 = circle), rotation: deg CCW, roundness: 0..1} | {bezier: [[x, y], ...]} | {image: FILE}"},
+             {"depth", ParamKind::Input, "-", "node whose Z (or only) channel is depth; default: the input's Z"},
+             {"depth_channel", ParamKind::String, "Z", "channel holding depth"},
+             {"curve", ParamKind::Map, "-", "depth -> diameter: {points: [[depth, diameter_px], ...]} (linear)"},
+             {"camera", ParamKind::Any, "-",
+              "thin lens {focal_length_mm, fstop, focus_distance, sensor_width_mm} or 'scene' (settings.camera)"},
+             {"depth_units", ParamKind::Enum, "m", "units of depth and focus_distance", false, {"m", "cm", "mm", "in", "ft"}},
+             {"max_size", ParamKind::Number, "frame's largest", "largest stain diameter; larger ones are clamped"},
+             {"levels", ParamKind::Integer, "256", "number of precomputed stains over [0, max_size]"},
+             {"stain", ParamKind::Enum, "binary", "binary: full value per covered pixel (paper); energy: value / area",
+              false, {"binary", "energy"}},
+             {"quality", ParamKind::Enum, "exact", "exact: span scatter; reference: brute-force splat", false,
+              {"exact", "reference"}}},
+            [](const NodeDecl& d) { return std::make_unique<Defocus>(d); }};
+}
+
+}  // namespace filmcomp::nodes

@@ -1,0 +1,206 @@
+#include "nodes/kernels/exact_accumulator.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace filmcomp::kernels {
+namespace {
+
+constexpr int kBandExponents = 17;
+
+constexpr double powerOfTwo(int exponent) {
+    double result = 1;
+    for (; exponent > 0; --exponent) result *= 2;
+    for (; exponent < 0; ++exponent) result /= 2;
+    return result;
+}
+
+// q = v * kQuantum[b] and v = q * kUnit[b], see the header. Both are exact powers of two.
+struct BandScales {
+    double quantum[ExactAccumulator::kBands];
+    double unit[ExactAccumulator::kBands];
+};
+constexpr BandScales makeBandScales() {
+    BandScales s{};
+    for (int b = 0; b < ExactAccumulator::kBands; ++b) {
+        s.quantum[b] = powerOfTwo(149 - kBandExponents * b);
+        s.unit[b] = powerOfTwo(kBandExponents * b - 149);
+    }
+    return s;
+}
+constexpr BandScales kScales = makeBandScales();
+
+// Read straight from the exponent field: frexp is far slower and denormals need no special
+// case (E = 0 shares the quantum 2^-149 of E = 1). Inf/NaN (E = 255) would land in band 14,
+// so even a broken precondition cannot index out of range.
+int bandOf(float v) {
+    uint32_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    const int biasedExponent = int((bits >> 23) & 0xFF);
+    return (std::max(biasedExponent, 1) - 1) / kBandExponents;
+}
+
+// The difference-buffer update of one span, for one band group of a quantised value:
+// +q at `begin`, -q at `end`. kFixedChannels > 0 lets the compiler unroll the channel loop into
+// a couple of vector adds; 0 means "channels known at run time". `q` must not alias `cells`
+// (the callers copy it to the stack, so it stays in registers across all the spans).
+template <int kFixedChannels>
+inline void addDifference(uint64_t* begin, uint64_t* end, const uint64_t* q, int runtimeChannels) {
+    const int channels = kFixedChannels > 0 ? kFixedChannels : runtimeChannels;
+    for (int c = 0; c < channels; ++c) begin[c] += q[c];
+    for (int c = 0; c < channels; ++c) end[c] -= q[c];
+}
+
+}  // namespace
+
+ExactAccumulator::ExactAccumulator(const Box2i& box, int channels) : box_(box), channels_(channels) {
+    if (channels < 1 || channels > kMaxChannels)
+        throw std::invalid_argument("ExactAccumulator: channels must be in [1, 16]");
+}
+
+void ExactAccumulator::reset(const Box2i& box) {
+    box_ = box;
+    for (Band& band : bands_) band.used = false;
+}
+
+uint64_t* ExactAccumulator::bandCells(int band) {
+    Band& b = bands_[size_t(band)];
+    if (!b.used) {
+        b.cells.assign(size_t(box_.height()) * cellsPerRow(), 0);
+        b.used = true;
+    }
+    return b.cells.data();
+}
+
+void ExactAccumulator::quantiseInto(const float* values, float weight, Quantised& out) const {
+    const size_t channels = size_t(channels_);
+    out.groups = 0;
+    for (size_t c = 0; c < channels; ++c) {
+        const float v = values[c] * weight;
+        assert(std::isfinite(v) && "ExactAccumulator: values must be finite");
+        if (v == 0) continue;
+        const int band = bandOf(v);
+        int g = 0;
+        while (g < out.groups && out.band[size_t(g)] != band) ++g;
+        uint64_t* q = out.q.data() + size_t(g) * channels;
+        if (g == out.groups) {
+            out.band[size_t(g)] = band;
+            std::fill(q, q + channels, uint64_t(0));
+            ++out.groups;
+        }
+        // Exact: a power-of-two scaling to an integer below 2^40.
+        q[c] = uint64_t(int64_t(double(v) * kScales.quantum[band]));
+    }
+}
+
+ExactAccumulator::Quantised ExactAccumulator::quantise(const float* values, float weight) const {
+    Quantised q;
+    quantiseInto(values, weight, q);
+    return q;
+}
+
+void ExactAccumulator::addSpan(int y, int x0, int x1, const float* values, float weight) {
+    Quantised q;
+    quantiseInto(values, weight, q);
+    addSpan(y, x0, x1, q);
+}
+
+void ExactAccumulator::addSpan(int y, int x0, int x1, const Quantised& value) {
+    if (y < box_.y0 || y >= box_.y1) return;
+    x0 = std::max(x0, box_.x0);
+    x1 = std::min(x1, box_.x1);
+    if (x0 >= x1) return;
+    const size_t row = size_t(y - box_.y0) * cellsPerRow();
+    const size_t channels = size_t(channels_);
+    for (int g = 0; g < value.groups; ++g) {
+        uint64_t* cells = bandCells(value.band[size_t(g)]) + row;
+        addDifference<0>(cells + size_t(x0 - box_.x0) * channels, cells + size_t(x1 - box_.x0) * channels,
+                         value.q.data() + size_t(g) * channels, channels_);
+    }
+}
+
+void ExactAccumulator::splat(int cx, int cy, const Stain& stain, const float* values) {
+    const int reach = stain.reach;
+    if (cx + reach < box_.x0 || cx - reach >= box_.x1 || cy + reach < box_.y0 ||
+        cy - reach >= box_.y1)
+        return;
+    if (std::all_of(values, values + channels_, [](float v) { return v == 0; })) return;
+
+    // Spans are sorted by dy, so the rows inside the box are one contiguous run.
+    const Span* begin = stain.spans.data();
+    const Span* end = begin + stain.spans.size();
+    auto rowBelow = [](const Span& s, int dy) { return s.dy < dy; };
+    const Span* first = std::lower_bound(begin, end, box_.y0 - cy, rowBelow);
+    const Span* last = std::lower_bound(first, end, box_.y1 - cy, rowBelow);
+    switch (channels_) {
+        case 1: return splatSpans<1>(cx, cy, first, last, values);
+        case 2: return splatSpans<2>(cx, cy, first, last, values);
+        case 3: return splatSpans<3>(cx, cy, first, last, values);
+        case 4: return splatSpans<4>(cx, cy, first, last, values);
+        default: return splatSpans<0>(cx, cy, first, last, values);
+    }
+}
+
+template <int kFixedChannels>
+void ExactAccumulator::splatSpans(int cx, int cy, const Span* first, const Span* last,
+                                  const float* values) {
+    const size_t channels = kFixedChannels > 0 ? size_t(kFixedChannels) : size_t(channels_);
+    const ptrdiff_t rowCells = ptrdiff_t(cellsPerRow());
+    // Source position relative to the box; spans are clipped to columns [0, width].
+    const int sx = cx - box_.x0, sy = cy - box_.y0, width = box_.width();
+    Quantised value;
+    // A run of spans with one weight shares one quantised value (a Defocus stain is one run).
+    for (const Span* run = first; run != last;) {
+        const Span* runEnd = run;
+        while (runEnd != last && runEnd->weight == run->weight) ++runEnd;
+        quantiseInto(values, run->weight, value);
+        // One pass per band group (nearly always one) keeps q in registers and the inner loop
+        // free of any per-span branch on bands.
+        for (int g = 0; g < value.groups; ++g) {
+            uint64_t q[kFixedChannels > 0 ? kFixedChannels : kMaxChannels];
+            std::copy_n(value.q.data() + size_t(g) * channels, channels, q);
+            uint64_t* cells = bandCells(value.band[size_t(g)]);
+            for (const Span* s = run; s != runEnd; ++s) {
+                const int x0 = std::max(sx + s->x0, 0), x1 = std::min(sx + s->x1, width);
+                if (x0 >= x1) continue;
+                uint64_t* row = cells + (sy + s->dy) * rowCells;
+                addDifference<kFixedChannels>(row + size_t(x0) * channels, row + size_t(x1) * channels,
+                                              q, channels_);
+            }
+        }
+        run = runEnd;
+    }
+}
+
+void ExactAccumulator::resolve(float* out, size_t pixelStride, size_t rowStride) const {
+    const size_t width = size_t(box_.width()), channels = size_t(channels_);
+    const size_t rowCells = cellsPerRow();
+    std::vector<double> sum(width * channels);
+    std::vector<uint64_t> running(channels);
+    for (int y = 0; y < box_.height(); ++y) {
+        std::fill(sum.begin(), sum.end(), 0.0);
+        // Ascending band order, fixed, so the double rounding is the same in every tile.
+        for (int b = 0; b < kBands; ++b) {
+            if (!bands_[size_t(b)].used) continue;
+            const uint64_t* cells = bands_[size_t(b)].cells.data() + size_t(y) * rowCells;
+            const double unit = kScales.unit[b];
+            std::fill(running.begin(), running.end(), uint64_t(0));
+            for (size_t i = 0; i < width * channels; i += channels)
+                for (size_t c = 0; c < channels; ++c) {
+                    running[c] += cells[i + c];
+                    sum[i + c] += double(int64_t(running[c])) * unit;
+                }
+        }
+        float* row = out + size_t(y) * rowStride;
+        for (size_t x = 0; x < width; ++x)
+            for (size_t c = 0; c < channels; ++c)
+                row[x * pixelStride + c] = float(std::clamp(sum[x * channels + c],
+                                                            -double(FLT_MAX), double(FLT_MAX)));
+    }
+}
+
+}  // namespace filmcomp::kernels

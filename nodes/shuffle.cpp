@@ -1,0 +1,67 @@
+#include "nodes/shuffle.h"
+
+namespace filmcomp::nodes {
+
+namespace {
+
+// One output channel: copied from an input channel, or a constant.
+struct ChannelSource {
+    std::string name;
+    std::string from;  // input channel name; empty = constant
+    float constant = 0;
+    int index = -1;    // resolved in info()
+};
+
+class Shuffle final : public Node {
+public:
+    explicit Shuffle(const NodeDecl& decl) : Node(decl) {
+        NodeParams p(decl);
+        const Value* channels = p.find("channels");
+        for (const auto& [name, source] : channels->asMap()) {
+            ChannelSource s;
+            s.name = name;
+            if (source.isNumber()) s.constant = float(source.asFiniteNumber());
+            else if (source.isString()) s.from = source.asString();
+            else p.fail("channels", "'" + name + "' must name an input channel or be a number");
+            sources_.push_back(s);
+        }
+        if (sources_.empty()) p.fail("channels", "needs at least one channel");
+    }
+    ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
+        ImageInfo out = *in[0];
+        out.channels.clear();
+        for (ChannelSource& s : sources_) {
+            if (!s.from.empty()) {
+                s.index = in[0]->channelIndex(s.from);
+                if (s.index < 0) fail("channel '" + s.name + "': the input has no channel '" + s.from + "'");
+            }
+            out.channels.push_back(s.name);
+        }
+        return out;
+    }
+    void compute(TileContext& ctx) const override {
+        const ImageBuffer in = ctx.input(0, ctx.tile());
+        ImageBuffer& out = ctx.output();
+        const size_t nin = size_t(in.channels()), nout = sources_.size();
+        for (size_t i = 0; i < out.pixelCount(); ++i)
+            for (size_t c = 0; c < nout; ++c)
+                out.data()[i * nout + c] =
+                    sources_[c].index >= 0 ? in.data()[i * nin + size_t(sources_[c].index)] : sources_[c].constant;
+    }
+
+private:
+    // Resolved once per graph in info(); the engine computes info before any tile.
+    mutable std::vector<ChannelSource> sources_;
+};
+
+}  // namespace
+
+NodeType shuffleNodeType() {
+    return {"Shuffle",
+            "Renames, copies, reorders or fills channels: channels: {R: G, G: R, B: B, A: 1}.",
+            {{"in", ParamKind::Input, "", "input image", true},
+             {"channels", ParamKind::Map, "", "output channel -> input channel name or constant", true}},
+            [](const NodeDecl& d) { return std::make_unique<Shuffle>(d); }};
+}
+
+}  // namespace filmcomp::nodes

@@ -1,0 +1,140 @@
+#include "nodes/to_film_space.h"
+
+#include "nodes/film_space.h"
+#include "nodes/kernels/film_curve.h"
+#include "nodes/pointwise.h"
+
+#include <cfloat>
+#include <cmath>
+#include <stdexcept>
+
+namespace filmcomp::nodes {
+
+namespace {
+
+using kernels::FilmCurve;
+
+FilmCurve curveParam(const NodeParams& p) {
+    const Value* curve = p.find("curve");
+    if (!curve) return FilmCurve::gamma(2.2);
+    try {
+        const Value* gamma = curve->find("gamma");
+        const Value* points = curve->find("points");
+        if (curve->asMap().size() != 1 || (!gamma && !points))
+            p.fail("curve", "expected {gamma: G} or {points: [[x, y], ...]}");
+        if (gamma) return FilmCurve::gamma(gamma->asFiniteNumber());
+        std::vector<std::pair<double, double>> pts;
+        for (const Value& pt : points->asList()) {
+            std::vector<double> xy = pt.asNumbers();
+            if (xy.size() != 2) throw Error("each point is [x, y]", pt.where);
+            pts.emplace_back(xy[0], xy[1]);
+        }
+        return FilmCurve::points(pts);
+    } catch (const std::invalid_argument& e) {
+        p.fail("curve", e.what());
+    } catch (const Error& e) {
+        p.fail("curve", e.message());
+    }
+}
+
+// Inputs are sanitised here, at the door of film space, so every op downstream sees finite
+// values: NaN becomes 0, +-Inf the largest float (then limited like any other highlight).
+float finite(float v) {
+    if (std::isnan(v)) return 0.f;
+    if (std::isinf(v)) return std::copysign(FLT_MAX, v);
+    return v;
+}
+
+class ToFilmSpace final : public Node {
+public:
+    explicit ToFilmSpace(const NodeDecl& decl) : Node(decl), curve_(curveParam(NodeParams(decl))) {
+        NodeParams p(decl);
+        const std::vector<double> w = p.numbers("luminance", {0.3, 0.59, 0.11});
+        if (w.size() != 3) p.fail("luminance", "expected 3 weights for R, G, B");
+        for (int c = 0; c < 3; ++c) weights_[c] = w[size_t(c)];
+        if (!(weights_[0] >= 0 && weights_[1] >= 0 && weights_[2] >= 0) ||
+            weights_[0] + weights_[1] + weights_[2] <= 0)
+            p.fail("luminance", "weights must be non-negative and not all zero");
+    }
+
+    ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
+        const ImageInfo& src = *in[0];
+        if (!src.rgb().valid()) fail("the input has no R, G, B channels");
+        if (isFilmSpace(src)) fail("the input is already in film space");
+        ImageInfo out = src;
+        out.channels.push_back(kFilmLuminance);
+        const ImageInfo::Rgb rgb = src.rgb();
+        std::string weighted = src.channels[size_t(rgb.r)] + "," + src.channels[size_t(rgb.g)] + "," +
+                               src.channels[size_t(rgb.b)];
+        if (src.hasChannel("A")) weighted += ",A";
+        out.metadata[kFilmChannelsKey] = weighted + "," + kFilmLuminance;
+        out.metadata[kFilmCurveKey] = curve_.describe();
+        return out;
+    }
+
+    void compute(TileContext& ctx) const override {
+        const ImageInfo& in = ctx.inputInfo(0);
+        const ImageInfo::Rgb rgb = in.rgb();
+        const int rgbIndex[3] = {rgb.r, rgb.g, rgb.b};
+        const int alpha = in.channelIndex("A");
+        const int nin = int(in.channels.size());
+        const ImageBuffer src = ctx.input(0, ctx.tile());
+        ImageBuffer& out = ctx.output();
+        for (size_t i = 0; i < out.pixelCount(); ++i) {
+            const float* s = src.data() + i * size_t(nin);
+            float* d = out.data() + i * size_t(nin + 1);
+            for (int c = 0; c < nin; ++c) d[c] = s[c];  // Z and other channels pass through
+            double colour[3], film[3];
+            for (int k = 0; k < 3; ++k) colour[k] = finite(s[rgbIndex[k]]);
+            // The weight is never negative: a negative luminance (e.g. out-of-gamut ACEScg) would
+            // make a pixel subtract light from its neighbours.
+            double weight = std::max(0.0, weights_[0] * colour[0] + weights_[1] * colour[1] + weights_[2] * colour[2]);
+            const double a = alpha >= 0 ? finite(s[alpha]) : 0.0;
+            limitBrightness(colour, weight);
+            for (int k = 0; k < 3; ++k) film[k] = weight * curve_.apply(colour[k]);
+            for (int k = 0; k < 3; ++k) d[rgbIndex[k]] = float(film[k]);
+            if (alpha >= 0) d[alpha] = float(weight * a);
+            d[nin] = float(weight);
+        }
+    }
+
+private:
+    // Scales a pixel down (keeping its hue) until every film value L * F(c) and L itself stay
+    // within kFilmSpaceLimit. Only extreme HDR pixels are touched (at gamma 2.2, L above ~2e9);
+    // the scale is found by bisection on log(s), which works for any monotone F.
+    void limitBrightness(double colour[3], double& weight) const {
+        auto peak = [&](double s) {
+            double m = weight * s;
+            for (int k = 0; k < 3; ++k) m = std::max(m, std::fabs(weight * s * curve_.apply(colour[k] * s)));
+            return m;
+        };
+        if (peak(1.0) <= kFilmSpaceLimit) return;
+        double lo = -200, hi = 0;  // log2 of the scale
+        for (int i = 0; i < 80; ++i) {
+            const double mid = 0.5 * (lo + hi);
+            (peak(std::exp2(mid)) <= kFilmSpaceLimit ? lo : hi) = mid;
+        }
+        const double s = std::exp2(lo);
+        for (int k = 0; k < 3; ++k) colour[k] *= s;
+        weight *= s;
+    }
+
+    FilmCurve curve_;
+    double weights_[3] = {0.3, 0.59, 0.11};
+};
+
+}  // namespace
+
+NodeType toFilmSpaceNodeType() {
+    return {"ToFilmSpace",
+            "Into film (exposure) space: R, G, B -> L * F(value), A -> L * A, new channel film.L = L "
+            "(never negative). NaN inputs become 0, Inf the largest float; pixels whose film values "
+            "would exceed 1e30 are darkened (hue kept) to fit. Other channels (Z...) pass through.",
+            {{"in", ParamKind::Input, "", "input image", true},
+             {"curve", ParamKind::Map, "{gamma: 2.2}",
+              "F: {gamma: G} (sign-preserving x^G) or {points: [[x, y], ...]} (monotone curve, linear beyond the ends)"},
+             {"luminance", ParamKind::List, "[0.3, 0.59, 0.11]", "weights of R, G, B in L"}},
+            [](const NodeDecl& d) { return std::make_unique<ToFilmSpace>(d); }};
+}
+
+}  // namespace filmcomp::nodes

@@ -1,0 +1,9 @@
+#pragma once
+// Write: the sink that saves its input to an image file (EXR, TIFF, PNG, JPEG), atomically.
+#include <filmcomp/node.h>
+
+namespace filmcomp::nodes {
+
+NodeType writeNodeType();
+
+}  // namespace filmcomp::nodes

@@ -1,0 +1,143 @@
+// Laziness, exactly-once evaluation, caching and thread/tile invariance, checked by counters.
+#include "tests/test_util.h"
+
+#include <filmcomp/graph.h>
+
+using namespace filmcomp;
+using filmcomp::testing::renderNode;
+using filmcomp::testing::sameBits;
+using filmcomp::testing::sceneFromText;
+
+namespace {
+
+const char* kTwoBranches = R"(filmcomp: 1
+nodes:
+  - {id: plate, type: Checkerboard, size: [256, 192], square: 16}
+  - {id: left, type: Grade, in: plate, gain: 2}
+  - {id: other, type: Checkerboard, size: [256, 192], square: 8}
+  - {id: right, type: Grade, in: other, gain: 0.5}
+)";
+
+TEST(Engine, UnrequestedBranchComputesNothing) {
+    Scene s = sceneFromText(kTwoBranches);
+    RenderOptions o;
+    o.tileSize = 64;
+    Engine engine(s.graph, o);
+    engine.render("left");
+    const RenderStats& st = engine.stats();
+    EXPECT_EQ(st.nodes.at("left").tiles, 4 * 3);
+    EXPECT_EQ(st.nodes.at("plate").tiles, 4 * 3);
+    EXPECT_EQ(st.nodes.at("other").tiles, 0);
+    EXPECT_EQ(st.nodes.at("right").tiles, 0);
+}
+
+TEST(Engine, RegionRequestComputesOnlyTilesUnderIt) {
+    Scene s = sceneFromText(kTwoBranches);
+    RenderOptions o;
+    o.tileSize = 64;
+    Engine engine(s.graph, o);
+    ImageBuffer part = engine.render("left", Box2i{70, 10, 120, 60});  // inside tile (1, 0)
+    EXPECT_EQ(engine.stats().nodes.at("left").tiles, 1);
+    EXPECT_EQ(engine.stats().nodes.at("plate").tiles, 1);
+    EXPECT_EQ(part.box(), (Box2i{70, 10, 120, 60}));
+    // The same pixels as the full render.
+    ImageBuffer full = renderNode(s, "left", 0, 64);
+    for (int y = 10; y < 60; ++y)
+        for (int x = 70; x < 120; ++x)
+            for (int c = 0; c < 4; ++c) ASSERT_EQ(part.pixel(x, y)[c], full.pixel(x, y)[c]);
+}
+
+TEST(Engine, SharedUpstreamIsComputedOnce) {
+    Scene s = sceneFromText(R"(filmcomp: 1
+nodes:
+  - {id: src, type: Checkerboard, size: [200, 100], square: 10}
+  - {id: a, type: Grade, in: src, gain: 2}
+  - {id: b, type: Grade, in: src, offset: 0.1}
+  - {id: m, type: Merge, in: a, b: b, operation: plus}
+)");
+    RenderOptions o;
+    o.tileSize = 32;
+    o.threads = 2;
+    Engine engine(s.graph, o);
+    engine.render("m");
+    const long long tiles = 7 * 4;  // ceil(200/32) x ceil(100/32)
+    EXPECT_EQ(engine.stats().nodes.at("src").tiles, tiles);
+    EXPECT_EQ(engine.stats().nodes.at("a").tiles, tiles);
+    EXPECT_EQ(engine.stats().nodes.at("m").tiles, tiles);
+}
+
+TEST(Engine, SecondRenderIsServedFromCache) {
+    Scene s = sceneFromText(kTwoBranches);
+    Engine engine(s.graph);
+    ImageBuffer first = engine.render("left");
+    ImageBuffer second = engine.render("left");
+    EXPECT_EQ(engine.stats().nodes.at("left").tiles, 0);
+    EXPECT_EQ(engine.stats().nodes.at("plate").tiles, 0);
+    EXPECT_TRUE(sameBits(first, second));
+}
+
+TEST(Engine, ZeroBudgetStillComputesEachTileOnceWithinARender) {
+    Scene s = sceneFromText(R"(filmcomp: 1
+nodes:
+  - {id: src, type: Checkerboard, size: [128, 128], square: 10}
+  - {id: a, type: Grade, in: src, gain: 2}
+  - {id: m, type: Merge, in: a, b: src}
+)");
+    RenderOptions o;
+    o.tileSize = 32;
+    o.cacheBytes = 0;
+    Engine engine(s.graph, o);
+    engine.render("m");
+    EXPECT_EQ(engine.stats().nodes.at("src").tiles, 16);
+    engine.render("m");  // nothing was kept, so everything is computed again, once
+    EXPECT_EQ(engine.stats().nodes.at("src").tiles, 16);
+}
+
+TEST(Engine, ThreadAndTileSizeInvariance) {
+    Scene s = sceneFromText(R"(filmcomp: 1
+nodes:
+  - {id: src, type: Checkerboard, size: [300, 170], square: 7, color_a: [0.1, 0.2, 0.3], color_b: [2, 1, 0.5, 0.5]}
+  - {id: g, type: Grade, in: src, gain: [1.1, 0.9, 1.3], gamma: 2.2}
+  - {id: c, type: Crop, in: g, box: [13, 5, 290, 160]}
+  - {id: bg, type: Constant, size: [300, 170], color: [0.05, 0.1, 0.2, 1]}
+  - {id: m, type: Merge, in: c, b: bg}
+)");
+    const ImageBuffer reference = renderNode(s, "m", 1, 128);
+    for (int threads : {1, 2, 8})
+        for (int tile : {16, 64, 128}) EXPECT_TRUE(sameBits(reference, renderNode(s, "m", threads, tile))) << threads << " " << tile;
+}
+
+TEST(Engine, GraphBuiltInCodeWithoutYaml) {
+    GraphBuilder g;
+    g.add("bg", "Constant", {{"size", Value(Value::List{Value(8), Value(4)})}, {"color", Value(Value::List{0.5, 0.25, 0.125})}});
+    g.add("x2", "Grade", {{"in", Value("bg")}, {"gain", Value(2.0)}});
+    Engine engine(g.build());
+    ImageBuffer img = engine.render("x2");
+    EXPECT_EQ(img.box(), (Box2i{0, 0, 8, 4}));
+    EXPECT_FLOAT_EQ(img.pixel(3, 2)[0], 1.0f);
+    EXPECT_FLOAT_EQ(img.pixel(3, 2)[2], 0.25f);
+    EXPECT_FLOAT_EQ(img.pixel(3, 2)[3], 1.0f);
+}
+
+TEST(Engine, NodeErrorsNameTheNode) {
+    GraphBuilder g;
+    g.add("bg", "Constant");
+    g.add("sh", "Shuffle", {{"in", Value("bg")}, {"channels", Value::map({{"R", Value("Q")}})}});
+    Engine engine(g.build());
+    try {
+        engine.render("sh");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_THAT(e.what(), ::testing::HasSubstr("node 'sh': channel 'R': the input has no channel 'Q'"));
+    }
+}
+
+TEST(Engine, StatsListEveryNode) {
+    Scene s = sceneFromText(kTwoBranches);
+    Engine engine(s.graph);
+    engine.render("right");
+    EXPECT_EQ(engine.stats().nodes.size(), 4u);
+    for (const auto& [id, st] : engine.stats().nodes) EXPECT_LE(st.skippedTiles, st.tiles) << id;
+}
+
+}  // namespace

@@ -1,0 +1,484 @@
+// Read and Write: round trips through the engine into real files, checked with OpenImageIO
+// directly, and the guarantees around failures (no half files, old output untouched).
+#include "tests/test_util.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
+namespace {
+
+namespace fs = std::filesystem;
+using filmcomp::Box2i;
+using filmcomp::Engine;
+using filmcomp::Error;
+using filmcomp::GraphBuilder;
+using filmcomp::ImageBuffer;
+using filmcomp::RenderOptions;
+using filmcomp::Value;
+using filmcomp::testing::TempDir;
+using ::testing::HasSubstr;
+
+// An image as a file holds it, read or written with OIIO and not through filmcomp.
+struct FileImage {
+    OIIO::ImageSpec spec;
+    std::vector<float> pixels;  // interleaved, over the data window
+
+    float at(int x, int y, int c) const {
+        return pixels[(size_t(y - spec.y) * size_t(spec.width) + size_t(x - spec.x)) *
+                          size_t(spec.nchannels) + size_t(c)];
+    }
+};
+
+void writeFile(const std::string& path, const FileImage& image) {
+    auto out = OIIO::ImageOutput::create(path);
+    ASSERT_TRUE(out) << OIIO::geterror();
+    ASSERT_TRUE(out->open(path, image.spec)) << out->geterror();
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data())) << out->geterror();
+    ASSERT_TRUE(out->close()) << out->geterror();
+}
+
+// The file's values as stored: floats for float files, codes (0..255, 0..65535) when `codes`
+// names the integer type; colour exactly as stored, not premultiplied by OIIO.
+FileImage readFile(const std::string& path, OIIO::TypeDesc codes = OIIO::TypeDesc::FLOAT) {
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
+    EXPECT_TRUE(in) << OIIO::geterror();
+    if (!in) return {};
+    FileImage image{in->spec(), {}};
+    // Doubles hold every float, half and 16-bit value exactly.
+    std::vector<double> values(image.spec.image_pixels() * size_t(image.spec.nchannels));
+    EXPECT_TRUE(in->read_image(0, 0, 0, image.spec.nchannels, OIIO::TypeDesc::DOUBLE, values.data()))
+        << in->geterror();
+    const double top = codes == OIIO::TypeDesc::UINT8 ? 255 : codes == OIIO::TypeDesc::UINT16 ? 65535 : 0;
+    for (double v : values) image.pixels.push_back(top ? float(std::round(v * top)) : float(v));
+    return image;
+}
+
+// `v` rounded to the nearest half (ties to even), the reference for half EXRs: half keeps 10
+// fraction bits, and below 2^-14 a fixed step of 2^-24 (subnormals). No overflow in our data.
+float nearestHalf(float v) {
+    int exponent = 0;
+    std::frexp(v, &exponent);  // v = m * 2^exponent with 0.5 <= |m| < 1
+    const float step = std::ldexp(1.0f, std::max(exponent - 1, -14) - 10);
+    return std::nearbyint(v / step) * step;
+}
+
+std::string fileBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::vector<std::string> filesIn(const fs::path& folder) {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(folder)) names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+// R, G, B, A, Z floats over a data window that starts left of and above the display window
+// (0, 0)-(40, 30) and ends short of its right and bottom edges: negative, tiny and over-range
+// values in every channel.
+FileImage depthPlate() {
+    FileImage image;
+    image.spec = OIIO::ImageSpec(37, 29, 5, OIIO::TypeDesc::FLOAT);
+    image.spec.channelnames = {"R", "G", "B", "A", "Z"};
+    image.spec.alpha_channel = 3;
+    image.spec.z_channel = 4;
+    image.spec.x = -5;
+    image.spec.y = -3;
+    image.spec.full_x = 0;
+    image.spec.full_y = 0;
+    image.spec.full_width = 40;
+    image.spec.full_height = 30;
+    image.pixels.resize(37 * 29 * 5);
+    for (size_t i = 0; i < image.pixels.size(); ++i)
+        image.pixels[i] = float(std::sin(double(i) * 0.731) * 3.0 + 1e-3 * double(i % 7));
+    return image;
+}
+
+// One row of linear colours whose sRGB codes are known: kLinear[i] encodes to kSrgb8[i] in 8
+// bits and kSrgb16[i] in 16 bits (from the sRGB formula; over-range clamps, negatives go to 0).
+const std::vector<float> kLinear = {0.0f, 0.001f, 0.01f, 0.05f, 0.18f, 0.5f, 0.9f, 1.0f, 2.0f, -0.1f};
+const std::vector<float> kSrgb8 = {0, 3, 25, 63, 118, 188, 243, 255, 255, 0};
+const std::vector<float> kSrgb16 = {0, 847, 6544, 16240, 30235, 48192, 62565, 65535, 65535, 0};
+
+// R, G, B shifted along kLinear so a channel mix-up shows; opaque; the display window is the
+// data window.
+FileImage knownColours() {
+    const int n = int(kLinear.size());
+    FileImage image;
+    image.spec = OIIO::ImageSpec(n, 1, 4, OIIO::TypeDesc::FLOAT);
+    image.spec.alpha_channel = 3;
+    for (int x = 0; x < n; ++x) {
+        for (int c = 0; c < 3; ++c) image.pixels.push_back(kLinear[size_t((x + c) % n)]);
+        image.pixels.push_back(1.0f);
+    }
+    return image;
+}
+
+float expectedCode(const std::vector<float>& codes, int x, int c) {
+    return codes[size_t((x + c) % int(codes.size()))];
+}
+
+// plate (Read) -> out (Write) with extra Write parameters; rendered with small tiles so that
+// tiles straddle the negative data window origin.
+void readAndWrite(const std::string& source, const std::string& target, Value::Map writeParams = {}) {
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", source}});
+    writeParams.insert(writeParams.begin(), {{"in", "plate"}, {"file", target}});
+    g.add("out", "Write", writeParams);
+    RenderOptions options;
+    options.tileSize = 16;
+    Engine(g.build(), options).renderOutputs();
+}
+
+TEST(Read, ExrKeepsChannelsWindowsAndExactValues) {
+    TempDir dir;
+    const FileImage plate = depthPlate();
+    writeFile(dir.file("plate.exr"), plate);
+
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("plate.exr")}});
+    RenderOptions options;
+    options.tileSize = 16;
+    Engine engine(g.build(), options);
+    const filmcomp::ImageInfo info = engine.info("plate");
+    EXPECT_EQ(info.channels, (std::vector<std::string>{"R", "G", "B", "A", "Z"}));
+    EXPECT_EQ(info.dataWindow, Box2i(-5, -3, 32, 26));
+    EXPECT_EQ(info.format, Box2i(0, 0, 40, 30));
+    EXPECT_EQ(info.metadata.at("read.colorspace"), "linear");
+
+    const ImageBuffer pixels = engine.render("plate");
+    ASSERT_EQ(pixels.box(), info.dataWindow);
+    ASSERT_EQ(pixels.channels(), 5);
+    EXPECT_EQ(std::vector<float>(pixels.data(), pixels.data() + plate.pixels.size()), plate.pixels);
+}
+
+TEST(Write, ExrFloatRoundTripIsExact) {
+    TempDir dir;
+    const FileImage plate = depthPlate();
+    writeFile(dir.file("plate.exr"), plate);
+    readAndWrite(dir.file("plate.exr"), dir.file("out.exr"));
+
+    const FileImage out = readFile(dir.file("out.exr"));
+    EXPECT_EQ(out.spec.format, OIIO::TypeDesc::FLOAT);
+    EXPECT_EQ(out.spec.channelnames, plate.spec.channelnames);
+    EXPECT_EQ(Box2i(out.spec.x, out.spec.y, out.spec.x + out.spec.width, out.spec.y + out.spec.height),
+              Box2i(-5, -3, 32, 26));
+    EXPECT_EQ(Box2i(out.spec.full_x, out.spec.full_y, out.spec.full_x + out.spec.full_width,
+                    out.spec.full_y + out.spec.full_height),
+              Box2i(0, 0, 40, 30));
+    EXPECT_EQ(out.spec.get_string_attribute("compression"), "zip");
+    EXPECT_EQ(out.pixels, plate.pixels);
+}
+
+TEST(Write, ExrHalfRoundsEachValueToHalf) {
+    TempDir dir;
+    const FileImage plate = depthPlate();
+    writeFile(dir.file("plate.exr"), plate);
+    readAndWrite(dir.file("plate.exr"), dir.file("out.exr"),
+                 {{"bits", "half"}, {"compression", "piz"}});
+
+    const FileImage out = readFile(dir.file("out.exr"));
+    EXPECT_EQ(out.spec.format, OIIO::TypeDesc::HALF);
+    EXPECT_EQ(out.spec.get_string_attribute("compression"), "piz");
+    EXPECT_EQ(out.spec.channelnames, plate.spec.channelnames);
+    ASSERT_EQ(out.pixels.size(), plate.pixels.size());
+    for (size_t i = 0; i < plate.pixels.size(); ++i)
+        ASSERT_EQ(out.pixels[i], nearestHalf(plate.pixels[i])) << "value " << i;
+}
+
+TEST(Write, Png8EncodesSrgbAndRounds) {
+    TempDir dir;
+    writeFile(dir.file("colours.exr"), knownColours());
+    readAndWrite(dir.file("colours.exr"), dir.file("out.png"));
+
+    const FileImage out = readFile(dir.file("out.png"), OIIO::TypeDesc::UINT8);
+    EXPECT_EQ(out.spec.format, OIIO::TypeDesc::UINT8);
+    ASSERT_EQ(out.spec.nchannels, 4);
+    for (int x = 0; x < out.spec.width; ++x) {
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(out.at(x, 0, c), expectedCode(kSrgb8, x, c)) << x << "," << c;
+        EXPECT_EQ(out.at(x, 0, 3), 255);
+    }
+}
+
+TEST(Write, Tiff16EncodesSrgbAndRounds) {
+    TempDir dir;
+    writeFile(dir.file("colours.exr"), knownColours());
+    readAndWrite(dir.file("colours.exr"), dir.file("out.tif"));
+
+    const FileImage out = readFile(dir.file("out.tif"), OIIO::TypeDesc::UINT16);
+    EXPECT_EQ(out.spec.format, OIIO::TypeDesc::UINT16);
+    ASSERT_EQ(out.spec.nchannels, 4);
+    // OCIO's sRGB curve is the formula made continuous: within 1e-5, i.e. one 16-bit code.
+    for (int x = 0; x < out.spec.width; ++x) {
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(out.at(x, 0, c), expectedCode(kSrgb16, x, c), 1) << x << "," << c;
+        EXPECT_EQ(out.at(x, 0, 3), 65535);
+    }
+}
+
+TEST(Read, IntegerFilesAreDecodedFromSrgb) {
+    TempDir dir;
+    writeFile(dir.file("colours.exr"), knownColours());
+    readAndWrite(dir.file("colours.exr"), dir.file("out16.tif"));
+    readAndWrite(dir.file("colours.exr"), dir.file("out8.png"));
+
+    // Back in linear light, within what the codes can tell apart (sRGB's slope near 1 is 2.4).
+    for (const auto& [file, tolerance] : {std::pair{"out16.tif", 5e-5}, std::pair{"out8.png", 6e-3}}) {
+        GraphBuilder g;
+        g.add("plate", "Read", {{"file", dir.file(file)}});
+        Engine engine(g.build());
+        EXPECT_EQ(engine.info("plate").metadata.at("read.colorspace"), "sRGB");
+        const ImageBuffer pixels = engine.render("plate");
+        for (int x = 0; x < pixels.box().width(); ++x)
+            for (int c = 0; c < 3; ++c) {
+                const float expected = std::clamp(kLinear[size_t((x + c) % int(kLinear.size()))], 0.0f, 1.0f);
+                EXPECT_NEAR(pixels.pixel(x, 0)[c], expected, tolerance) << file << " " << x << "," << c;
+            }
+    }
+}
+
+TEST(Write, PngStoresUnassociatedAlphaAndReadPremultiplies) {
+    TempDir dir;
+    // Premultiplied 0.18 grey at half coverage: the file must say "0.18 grey, alpha 0.5".
+    FileImage half;
+    half.spec = OIIO::ImageSpec(1, 1, 4, OIIO::TypeDesc::FLOAT);
+    half.spec.alpha_channel = 3;
+    half.pixels = {0.09f, 0.09f, 0.09f, 0.5f};
+    writeFile(dir.file("half.exr"), half);
+    readAndWrite(dir.file("half.exr"), dir.file("half.png"));
+
+    const FileImage out = readFile(dir.file("half.png"), OIIO::TypeDesc::UINT8);
+    EXPECT_EQ(out.pixels, (std::vector<float>{118, 118, 118, 128}));
+
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("half.png")}});
+    const ImageBuffer back = Engine(g.build()).render("plate");
+    // Code 118 decodes to 0.1812; premultiplied by the stored alpha 128/255.
+    EXPECT_NEAR(back.data()[0], 0.1812f * 128 / 255, 1e-4);
+    EXPECT_NEAR(back.data()[3], 128 / 255.0f, 1e-6);
+}
+
+TEST(Write, PngAndJpegHoldTheDisplayWindow) {
+    TempDir dir;
+    writeFile(dir.file("plate.exr"), depthPlate());
+    readAndWrite(dir.file("plate.exr"), dir.file("out.png"));
+    readAndWrite(dir.file("plate.exr"), dir.file("out.jpg"));
+
+    for (const char* name : {"out.png", "out.jpg"}) {
+        const OIIO::ImageSpec spec = readFile(dir.file(name)).spec;
+        EXPECT_EQ(spec.x, 0) << name;
+        EXPECT_EQ(spec.y, 0) << name;
+        EXPECT_EQ(spec.width, 40) << name;
+        EXPECT_EQ(spec.height, 30) << name;
+    }
+    const FileImage png = readFile(dir.file("out.png"), OIIO::TypeDesc::UINT8);
+    EXPECT_EQ(png.spec.channelnames, (std::vector<std::string>{"R", "G", "B", "A"}));
+    // The data window ends at (32, 26): beyond it the frame is black and transparent.
+    int outside = 0, inside = 0;
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x)
+            for (int c = 0; c < 4; ++c)
+                (x < 32 && y < 26 ? inside : outside) += png.at(x, y, c) != 0;
+    EXPECT_EQ(outside, 0);
+    EXPECT_GT(inside, 0);
+    EXPECT_EQ(readFile(dir.file("out.jpg")).spec.nchannels, 3);  // JPEG holds no alpha or depth
+}
+
+TEST(Write, JpegIsCloseAndHonoursQuality) {
+    TempDir dir;
+    // A gradient smooth also once sRGB-encoded (so not starting at black, where the curve is
+    // steep): the kind of image JPEG is made for.
+    FileImage ramp;
+    ramp.spec = OIIO::ImageSpec(64, 64, 3, OIIO::TypeDesc::FLOAT);
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x)
+            ramp.pixels.insert(ramp.pixels.end(), {0.2f + 0.6f * x / 63, 0.2f + 0.6f * y / 63, 0.25f});
+    writeFile(dir.file("ramp.exr"), ramp);
+    readAndWrite(dir.file("ramp.exr"), dir.file("fine.jpg"));
+    readAndWrite(dir.file("ramp.exr"), dir.file("coarse.jpg"), {{"quality", 10}});
+
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("fine.jpg")}});
+    const ImageBuffer back = Engine(g.build()).render("plate");
+    ASSERT_EQ(back.channels(), 3);
+    double worst = 0, total = 0;
+    for (size_t i = 0; i < ramp.pixels.size(); ++i) {
+        const double error = std::fabs(double(back.data()[i]) - ramp.pixels[i]);
+        worst = std::max(worst, error);
+        total += error;
+    }
+    EXPECT_LT(worst, 0.04);  // about 4 codes where the sRGB curve is flattest
+    EXPECT_LT(total / double(ramp.pixels.size()), 0.004) << "mean " << total / double(ramp.pixels.size());
+    EXPECT_LT(fs::file_size(dir.file("coarse.jpg")), fs::file_size(dir.file("fine.jpg")));
+}
+
+TEST(Read, GreyPngIsDecodedFromSrgb) {
+    TempDir dir;
+    FileImage grey;
+    grey.spec = OIIO::ImageSpec(1, 1, 1, OIIO::TypeDesc::UINT8);
+    grey.pixels = {118 / 255.0f};
+    writeFile(dir.file("grey.png"), grey);
+
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("grey.png")}});
+    const ImageBuffer back = Engine(g.build()).render("plate");
+    EXPECT_NEAR(back.data()[0], 0.1812f, 1e-4);  // what sRGB code 118 decodes to
+}
+
+TEST(Read, ExplicitColourSpaceConverts) {
+    TempDir dir;
+    FileImage encoded;
+    encoded.spec = OIIO::ImageSpec(1, 1, 4, OIIO::TypeDesc::FLOAT);
+    encoded.spec.alpha_channel = 3;
+    encoded.pixels = {118 / 255.0f, 1.0f, 0.0f, 0.25f};
+    writeFile(dir.file("encoded.exr"), encoded);
+
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("encoded.exr")}, {"colorspace", "sRGB"}});
+    const ImageBuffer back = Engine(g.build()).render("plate");
+    EXPECT_NEAR(back.data()[0], 0.1812f, 1e-4);
+    EXPECT_NEAR(back.data()[1], 1.0f, 1e-5);
+    EXPECT_EQ(back.data()[3], 0.25f);  // alpha is never converted (and EXR alpha is associated)
+}
+
+TEST(Write, SceneFileParametersAndRelativePaths) {
+    TempDir dir;
+    writeFile(dir.file("colours.exr"), knownColours());
+    const filmcomp::Scene scene = filmcomp::testing::sceneFromText(R"(filmcomp: 1
+nodes:
+  - {id: plate, type: Read, file: colours.exr}
+  - {id: out, type: Write, in: plate, file: renders/out.png, bits: 16}
+)",
+                                                                   dir.path().string());
+    Engine(scene.graph).renderOutputs();
+    const FileImage out = readFile(dir.file("renders/out.png"), OIIO::TypeDesc::UINT16);
+    EXPECT_EQ(out.spec.format, OIIO::TypeDesc::UINT16);
+    EXPECT_NEAR(out.at(4, 0, 0), expectedCode(kSrgb16, 4, 0), 1);
+}
+
+TEST(Write, CreatesMissingFolders) {
+    TempDir dir;
+    writeFile(dir.file("plate.exr"), depthPlate());
+    const std::string target = dir.file("a/b/c/out.exr");
+    readAndWrite(dir.file("plate.exr"), target);
+    EXPECT_TRUE(fs::is_regular_file(target));
+    EXPECT_EQ(filesIn(dir.file("a/b/c")), std::vector<std::string>{"out.exr"});
+}
+
+TEST(Write, ReplacesAnExistingFile) {
+    TempDir dir;
+    writeFile(dir.file("plate.exr"), depthPlate());
+    { std::ofstream(dir.file("out.exr")) << "an older render"; }
+    readAndWrite(dir.file("plate.exr"), dir.file("out.exr"));
+    EXPECT_EQ(readFile(dir.file("out.exr")).pixels, depthPlate().pixels);
+    EXPECT_EQ(filesIn(dir.path()), (std::vector<std::string>{"out.exr", "plate.exr"}));
+}
+
+TEST(Write, FailedRenderLeavesThePreviousOutputUntouched) {
+    TempDir dir;
+    writeFile(dir.file("plate.exr"), depthPlate());
+    readAndWrite(dir.file("plate.exr"), dir.file("out.exr"));
+    const std::string before = fileBytes(dir.file("out.exr"));
+    ASSERT_FALSE(before.empty());
+
+    // The same render again, but the plate is now cut short.
+    fs::resize_file(dir.file("plate.exr"), fs::file_size(dir.file("plate.exr")) / 2);
+    EXPECT_THROW(readAndWrite(dir.file("plate.exr"), dir.file("out.exr")), Error);
+    EXPECT_EQ(fileBytes(dir.file("out.exr")), before);
+    EXPECT_EQ(filesIn(dir.path()), (std::vector<std::string>{"out.exr", "plate.exr"}));
+}
+
+TEST(Write, FailureWhileWritingLeavesNoTemporaryFile) {
+    TempDir dir;
+    writeFile(dir.file("plate.exr"), depthPlate());
+    // A folder where the image should go: writing succeeds, the final rename cannot.
+    fs::create_directories(dir.file("out.exr/keep"));
+    try {
+        readAndWrite(dir.file("plate.exr"), dir.file("out.exr"));
+        FAIL() << "writing over a folder succeeded";
+    } catch (const Error& e) {
+        EXPECT_THAT(e.what(), HasSubstr("node 'out'"));
+        EXPECT_THAT(e.what(), HasSubstr("cannot write '" + dir.file("out.exr") + "'"));
+    }
+    EXPECT_EQ(filesIn(dir.path()), (std::vector<std::string>{"out.exr", "plate.exr"}));
+    EXPECT_TRUE(fs::is_directory(dir.file("out.exr/keep")));
+}
+
+TEST(Read, MissingFileErrorNamesNodeAndPath) {
+    TempDir dir;
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("nowhere.exr")}});
+    try {
+        Engine(g.build()).render("plate");
+        FAIL() << "reading a missing file succeeded";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.nodeId(), "plate");
+        EXPECT_THAT(e.what(), HasSubstr("node 'plate'"));
+        EXPECT_THAT(e.what(), HasSubstr("cannot read '" + dir.file("nowhere.exr") + "'"));
+    }
+}
+
+TEST(Read, CorruptFilesAreErrors) {
+    TempDir dir;
+    { std::ofstream(dir.file("garbage.exr"), std::ios::binary) << std::string(4096, '\x76'); }
+    writeFile(dir.file("short.exr"), depthPlate());
+    fs::resize_file(dir.file("short.exr"), fs::file_size(dir.file("short.exr")) * 2 / 3);
+    { std::ofstream(dir.file("empty.png"), std::ios::binary); }
+
+    for (const char* name : {"garbage.exr", "short.exr", "empty.png"}) {
+        GraphBuilder g;
+        g.add("plate", "Read", {{"file", dir.file(name)}});
+        try {
+            Engine(g.build()).render("plate");
+            ADD_FAILURE() << name << " was read";
+        } catch (const Error& e) {
+            EXPECT_THAT(e.what(), HasSubstr("cannot read '" + dir.file(name) + "'")) << name;
+        }
+    }
+}
+
+TEST(Write, ParametersAreCheckedWhenTheGraphIsBuilt) {
+    auto buildError = [](Value::Map writeParams) -> std::string {
+        GraphBuilder g;
+        g.add("plate", "Constant", {{"size", Value(Value::List{4, 4})}});
+        writeParams.insert(writeParams.begin(), {"in", "plate"});
+        g.add("out", "Write", writeParams);
+        try {
+            g.build();
+        } catch (const Error& e) {
+            return e.what();
+        }
+        return "";
+    };
+    EXPECT_EQ(buildError({{"file", "x.exr"}, {"bits", "half"}}), "");
+    EXPECT_THAT(buildError({{"file", "x.png"}, {"bits", "half"}}), HasSubstr("PNG files cannot hold half"));
+    EXPECT_THAT(buildError({{"file", "x.exr"}, {"bits", "8"}}), HasSubstr("'bits'"));
+    EXPECT_THAT(buildError({{"file", "x.jpg"}, {"bits", 16}}), HasSubstr("JPEG files cannot hold 16"));
+    EXPECT_THAT(buildError({{"file", "x.tga"}}), HasSubstr("supported: .exr"));
+    EXPECT_THAT(buildError({{"file", "x.png"}, {"compression", "zip"}}), HasSubstr("EXR files only"));
+    EXPECT_THAT(buildError({{"file", "x.exr"}, {"compression", "lzma"}}), HasSubstr("'compression'"));
+    EXPECT_THAT(buildError({{"file", "x.exr"}, {"quality", 50}}), HasSubstr("JPEG files only"));
+    EXPECT_THAT(buildError({{"file", "x.jpg"}, {"quality", 0}}), HasSubstr("1 to 100"));
+    EXPECT_THAT(buildError({{"file", "x.exr"}, {"colorspace", "P3"}}), HasSubstr("unknown colour space 'P3'"));
+}
+
+TEST(Write, IsAPassThroughInTheGraph) {
+    TempDir dir;
+    writeFile(dir.file("plate.exr"), depthPlate());
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("plate.exr")}});
+    g.add("out", "Write", {{"in", "plate"}, {"file", dir.file("out.exr")}});
+    Engine engine(g.build());
+    const ImageBuffer through = engine.render("out");
+    EXPECT_GT(engine.stats().nodes.at("out").tiles, 0);
+    EXPECT_EQ(engine.stats().nodes.at("out").skippedTiles, engine.stats().nodes.at("out").tiles);
+    EXPECT_TRUE(filmcomp::testing::sameBits(through, engine.render("plate")));
+    EXPECT_FALSE(fs::exists(dir.file("out.exr")));  // only renderOutputs() writes
+}
+
+}  // namespace

@@ -3,7 +3,7 @@
 namespace filmcomp {
 
 std::string SourceLocation::str() const {
-    if (!known()) return file;
+    if (line <= 0) return file;
     return file + ":" + std::to_string(line) + ":" + std::to_string(column);
 }
 
@@ -23,7 +23,7 @@ Error::Error(const std::string& message, SourceLocation where, std::string nodeI
       nodeId_(std::move(nodeId)) {}
 
 Error Error::withContext(const std::string& nodeId, const SourceLocation& where) const {
-    return Error(message_, where_.known() || !where_.file.empty() ? where_ : where,
+    return Error(message_, where_.known() ? where_ : where,
                  nodeId_.empty() ? nodeId : nodeId_);
 }
 

@@ -44,7 +44,7 @@ Value toValue(const YAML::Node& node, const std::string& file) {
                 if (!seen.insert(key).second)
                     throw Error("duplicate key '" + key + "'", locate(file, kv.first.Mark()));
                 Value item = toValue(kv.second, file);
-                if (!item.where.known()) item.where = locate(file, kv.first.Mark());
+                if (item.where.line == 0) item.where = locate(file, kv.first.Mark());
                 map.emplace_back(key, std::move(item));
             }
             v = Value::map(std::move(map));

@@ -108,6 +108,7 @@ const Value::Map& Value::asMap() const {
 
 std::vector<double> Value::asNumbers() const {
     if (isNumber()) return {asNumber()};
+    if (!isList()) throw Error("expected a number or a list of numbers, got " + describe(), where);
     std::vector<double> out;
     for (const Value& v : asList()) out.push_back(v.asNumber());
     return out;

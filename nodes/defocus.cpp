@@ -1,9 +1,7 @@
 #include "nodes/defocus.h"
 
-#include "nodes/film_space.h"
-#include "nodes/kernels/exact_accumulator.h"
-#include "nodes/kernels/reference_splat.h"
 #include "nodes/kernels/stain.h"
+#include "nodes/scatter_op.h"
 
 #include <OpenImageIO/imagebuf.h>
 
@@ -19,7 +17,6 @@ namespace filmcomp::nodes {
 namespace {
 
 using kernels::ApertureShape;
-using kernels::ExactAccumulator;
 using kernels::Stain;
 using kernels::StainBank;
 
@@ -134,18 +131,15 @@ double unitsToMetres(const NodeParams& p) {
     return u == "m" ? 1 : u == "cm" ? 0.01 : u == "mm" ? 0.001 : u == "in" ? 0.0254 : 0.3048;
 }
 
-enum class StainMode { Binary, Energy };
-enum class Quality { Exact, Reference };
 
 // ---- The node -----------------------------------------------------------------------------
 
-class Defocus final : public Node {
+class Defocus final : public ScatterOp {
 public:
-    explicit Defocus(const NodeDecl& decl) : Node(decl), shape_(readAperture(NodeParams(decl))) {
+    explicit Defocus(const NodeDecl& decl)
+        : ScatterOp(decl, OrdinaryInput::Normalise), shape_(readAperture(NodeParams(decl))) {
         NodeParams p(decl);
         depthChannel_ = p.string("depth_channel", "");
-        stainMode_ = p.choice("stain", {"binary", "energy"}, "binary") == "energy" ? StainMode::Energy : StainMode::Binary;
-        quality_ = p.choice("quality", {"exact", "reference"}, "exact") == "reference" ? Quality::Reference : Quality::Exact;
         levels_ = p.integer("levels", 256);
         if (levels_ < 2 || levels_ > 4096) p.fail("levels", "must be from 2 to 4096");
         if (p.has("max_size")) {
@@ -218,7 +212,7 @@ public:
                 throw Error("settings.camera: " + e.message(), e.where());
             }
         }
-        resolveChannels(ctx);
+        resolveDepthAndChannels(ctx);
         double maxDiameter = size_;
         if (depthDriven()) {
             if (maxSize_) {
@@ -243,74 +237,31 @@ public:
         if (bank_->maxReach() == 0) ctx.note("every stain is 1 pixel: nothing to blur, tiles passed through");
     }
 
-    Box2i inputRegion(size_t, const Box2i& tile) const override { return tile.padded(bank_ ? bank_->maxReach() : 0); }
+    int maxReach() const override { return bank_ ? bank_->maxReach() : 0; }
 
-    void compute(TileContext& ctx) const override {
-        const int reach = bank_->maxReach();
-        if (reach == 0) return ctx.forwardInput(0);
-        const Box2i& tile = ctx.tile();
-        const Box2i region = intersect(tile.padded(reach), ctx.inputInfo(0).dataWindow);
-        const ImageBuffer src = ctx.input(0, region);
-        const std::vector<const Stain*> stains = stainsFor(ctx, region, src);
-        if (std::all_of(stains.begin(), stains.end(), [](const Stain* s) { return s->reach == 0; }))
-            return ctx.forwardInput(0);  // only 1-pixel stains reach this tile: nothing to simulate
-
-        const int nsrc = src.channels();
-        const int nacc = int(scattered_.size()) + (normalise_ ? 1 : 0);
-        std::vector<float> values(static_cast<size_t>(nacc));
-        std::vector<float> sums(size_t(tile.area()) * size_t(nacc));
-        auto sourceValues = [&](const float* px, const Stain& stain) {
-            // Energy mode spreads a pixel's light over its stain instead of repeating it.
-            const float share = stainMode_ == StainMode::Energy ? float(1.0 / double(stain.pixelCount)) : 1.0f;
-            for (size_t k = 0; k < scattered_.size(); ++k) values[k] = finiteValue(px[scattered_[k]]) * share;
-            if (normalise_) values[scattered_.size()] = share;
-        };
-        if (quality_ == Quality::Exact) {
-            ExactAccumulator acc(tile, nacc);
-            size_t i = 0;
-            for (int y = region.y0; y < region.y1; ++y)
-                for (int x = region.x0; x < region.x1; ++x, ++i) {
-                    sourceValues(src.pixel(x, y), *stains[i]);
-                    acc.splat(x, y, *stains[i], values.data());
-                }
-            acc.resolve(sums.data(), size_t(nacc), size_t(nacc) * size_t(tile.width()));
-        } else {
-            std::vector<double> acc(sums.size(), 0.0);
-            size_t i = 0;
-            for (int y = region.y0; y < region.y1; ++y)
-                for (int x = region.x0; x < region.x1; ++x, ++i) {
-                    sourceValues(src.pixel(x, y), *stains[i]);
-                    kernels::referenceSplat(acc.data(), tile, nacc, x, y, *stains[i], values.data());
-                }
-            for (size_t k = 0; k < acc.size(); ++k) sums[k] = float(std::clamp(acc[k], -double(FLT_MAX), double(FLT_MAX)));
+    void stains(TileContext& ctx, const ImageBuffer& src, StainField& field) const override {
+        const Box2i& region = field.region;
+        const Stain* constant = &bank_->stain(bank_->levelFor(size_));
+        if (!depthDriven()) {
+            std::fill(field.perPixel.begin(), field.perPixel.end(), constant);
+            return;
         }
-
-        ImageBuffer& out = ctx.output();
-        for (int y = tile.y0; y < tile.y1; ++y)
-            for (int x = tile.x0; x < tile.x1; ++x) {
-                const float* sum = sums.data() + (size_t(y - tile.y0) * size_t(tile.width()) + size_t(x - tile.x0)) * size_t(nacc);
-                const float* in = src.pixel(x, y);
-                float* o = out.pixel(x, y);
-                std::copy(in, in + nsrc, o);  // unblurred channels (Z...) pass through
-                // Ordinary images: divide by the coverage that arrived, so flat stays flat at the
-                // borders too; a pixel no stain covers (an aperture missing its centre) is 0.
-                const float coverage = normalise_ ? sum[scattered_.size()] : 1.0f;
-                for (size_t k = 0; k < scattered_.size(); ++k)
-                    o[scattered_[k]] = normalise_ ? (coverage > 0 ? sum[k] / coverage : 0.0f) : sum[k];
+        const ImageBuffer depthBuf = depthSlot_ == 0 ? ImageBuffer() : ctx.input(size_t(depthSlot_), region);
+        const ImageBuffer& depth = depthSlot_ == 0 ? src : depthBuf;
+        size_t i = 0;
+        for (int y = region.y0; y < region.y1; ++y)
+            for (int x = region.x0; x < region.x1; ++x, ++i) {
+                const double d = signedDiameter(depth.pixel(x, y)[depthIndex_]);
+                const int level = bank_->levelFor(std::fabs(d));
+                field.perPixel[i] = d < 0 && flippedBank_ ? &(*flippedBank_)[size_t(level)] : &bank_->stain(level);
             }
     }
 
 private:
     bool depthDriven() const { return depthSlot_ >= 0; }
 
-    static float finiteValue(float v) {
-        if (std::isnan(v)) return 0.f;
-        if (std::isinf(v)) return std::copysign(FLT_MAX, v);
-        return v;
-    }
-
     // Which slot holds depth, which channel is depth, what is scattered, whether to normalise.
-    void resolveChannels(PrepareContext& ctx) {
+    void resolveDepthAndChannels(PrepareContext& ctx) {
         const ImageInfo& src = ctx.inputInfo(0);
         const bool mapsDepth = curve_ || lens_;
         depthSlot_ = -1;
@@ -326,38 +277,15 @@ private:
                                      : "curve/camera given but the input has no '" + wanted +
                                            "' channel (connect depth: or set depth_channel)");
         }
-        scattered_.clear();
-        normalise_ = !isFilmSpace(src);
-        if (!normalise_) {
-            for (const std::string& name : filmWeightedChannels(src)) scattered_.push_back(src.channelIndex(name));
-        } else {
-            for (size_t c = 0; c < src.channels.size(); ++c)
-                if (!(depthSlot_ == 0 && int(c) == depthIndex_) && src.channels[c] != "Z") scattered_.push_back(int(c));
-        }
-        if (int(scattered_.size()) + 1 > ExactAccumulator::kMaxChannels)
-            fail("too many channels to blur (at most " + std::to_string(ExactAccumulator::kMaxChannels - 1) + ")");
+        std::vector<std::string> keep{"Z"};
+        if (depthSlot_ == 0) keep.push_back(src.channels[size_t(depthIndex_)]);
+        ScatterOp::resolveChannels(src, keep);
     }
 
     double signedDiameter(float depth) const {
         if (std::isnan(depth)) return 0;  // no depth: left sharp
         if (lens_) return depth > 0 ? lens_->signedDiameter(depth, imageWidth_) : 0;  // behind the lens: no image
         return curve_->diameter(depth);
-    }
-
-    // The stain of every source pixel of `region`, row-major.
-    std::vector<const Stain*> stainsFor(TileContext& ctx, const Box2i& region, const ImageBuffer& src) const {
-        std::vector<const Stain*> stains(size_t(region.area()), &bank_->stain(bank_->levelFor(size_)));
-        if (!depthDriven()) return stains;
-        const ImageBuffer depthBuf = depthSlot_ == 0 ? ImageBuffer() : ctx.input(size_t(depthSlot_), region);
-        const ImageBuffer& depth = depthSlot_ == 0 ? src : depthBuf;
-        size_t i = 0;
-        for (int y = region.y0; y < region.y1; ++y)
-            for (int x = region.x0; x < region.x1; ++x, ++i) {
-                const double d = signedDiameter(depth.pixel(x, y)[depthIndex_]);
-                const int level = bank_->levelFor(std::fabs(d));
-                stains[i] = d < 0 && flippedBank_ ? &(*flippedBank_)[size_t(level)] : &bank_->stain(level);
-            }
-        return stains;
     }
 
     static std::vector<Stain> flipAll(const StainBank& bank) {
@@ -372,8 +300,6 @@ private:
 
     ApertureShape shape_;
     std::string depthChannel_;
-    StainMode stainMode_ = StainMode::Binary;
-    Quality quality_ = Quality::Exact;
     int levels_ = 256;
     double size_ = 0;
     std::optional<double> maxSize_;
@@ -385,8 +311,6 @@ private:
     // Per render, set by prepare().
     double imageWidth_ = 0;
     int depthSlot_ = -1, depthIndex_ = -1;
-    std::vector<int> scattered_;
-    bool normalise_ = true;
     std::shared_ptr<StainBank> bank_;
     std::shared_ptr<std::vector<Stain>> flippedBank_;
 };
@@ -394,11 +318,8 @@ private:
 }  // namespace
 
 NodeType defocusNodeType() {
-    return {"Defocus",
-            "Photographic depth-of-field blur: every pixel scatters through an aperture stain. On film-space "
-            "input every weighted channel (incl. film.L) is scattered; on ordinary input the result is divided "
-            "by the coverage that arrived. Z passes through unblurred.",
-            {{"in", ParamKind::Input, "", "image to blur", true},
+    std::vector<ParamSpec> params{
+        {"in", ParamKind::Input, "", "image to blur", true},
              {"size", ParamKind::Number, "-", "constant stain diameter in px (corner to corner), when there is no depth"},
              {"aperture", ParamKind::Map, "{blades: 6, rotation: 0, roundness: 0}",
               "{blades: N (0 = circle), rotation: deg CCW, roundness: 0..1} | {bezier: [[x, y], ...]} | {image: FILE}"},
@@ -409,11 +330,13 @@ NodeType defocusNodeType() {
               "thin lens {focal_length_mm, fstop, focus_distance, sensor_width_mm} or 'scene' (settings.camera)"},
              {"depth_units", ParamKind::Enum, "m", "units of depth and focus_distance", false, {"m", "cm", "mm", "in", "ft"}},
              {"max_size", ParamKind::Number, "frame's largest", "largest stain diameter; larger ones are clamped"},
-             {"levels", ParamKind::Integer, "256", "number of precomputed stains over [0, max_size]"},
-             {"stain", ParamKind::Enum, "binary", "binary: full value per covered pixel (paper); energy: value / area",
-              false, {"binary", "energy"}},
-             {"quality", ParamKind::Enum, "exact", "exact: span scatter; reference: brute-force splat", false,
-              {"exact", "reference"}}},
+             {"levels", ParamKind::Integer, "256", "number of precomputed stains over [0, max_size]"}};
+    for (ParamSpec& spec : ScatterOp::scatterParamSpecs()) params.push_back(std::move(spec));
+    return {"Defocus",
+            "Photographic depth-of-field blur: every pixel scatters through an aperture stain. On film-space "
+            "input every weighted channel (incl. film.L) is scattered; on ordinary input the result is divided "
+            "by the coverage that arrived. Z passes through unblurred.",
+            std::move(params),
             [](const NodeDecl& d) { return std::make_unique<Defocus>(d); }};
 }
 

@@ -55,16 +55,18 @@ struct FileFormat {
     bool alpha;
     bool unassociatedAlpha;  // the file stores colour not multiplied by alpha
     bool dataWindow;         // else the file holds the display window and nothing outside it
+    int maxSide;             // largest width or height; 0 = no limit worth checking
 };
 
 const std::vector<FileFormat>& fileFormats() {
     using K = FileFormat::Kind;
     static const std::vector<FileFormat> formats = {
-        {K::Exr, "EXR", {".exr"}, {Bits::Float, Bits::Half}, true, true, false, true},
+        {K::Exr, "EXR", {".exr"}, {Bits::Float, Bits::Half}, true, true, false, true, 0},
         {K::Tiff, "TIFF", {".tif", ".tiff"}, {Bits::U16, Bits::U8, Bits::Half, Bits::Float}, true,
-         true, false, false},
-        {K::Png, "PNG", {".png"}, {Bits::U8, Bits::U16}, false, true, true, false},
-        {K::Jpeg, "JPEG", {".jpg", ".jpeg"}, {Bits::U8}, false, false, false, false},
+         true, false, false, 0},
+        {K::Png, "PNG", {".png"}, {Bits::U8, Bits::U16}, false, true, true, false, 0},
+        // libjpeg exits the process on larger images instead of returning an error.
+        {K::Jpeg, "JPEG", {".jpg", ".jpeg"}, {Bits::U8}, false, false, false, false, 65500},
     };
     return formats;
 }
@@ -130,7 +132,7 @@ public:
     }
     ~TemporaryFile() {
         std::error_code ignored;
-        if (!committed_) fs::remove(path_, ignored);
+        (void)ignored;
     }
     TemporaryFile(const TemporaryFile&) = delete;
     TemporaryFile& operator=(const TemporaryFile&) = delete;
@@ -217,6 +219,10 @@ private:
         layout.region = format_.dataWindow || info.format.empty() ? image.box() : info.format;
         if (layout.region.empty())
             fail(cannotWrite("the image is empty (data window " + describe(image.box()) + ")"));
+        if (format_.maxSide > 0 &&
+            std::max(layout.region.width(), layout.region.height()) > format_.maxSide)
+            fail(cannotWrite(format_.name + " images are at most " + std::to_string(format_.maxSide) +
+                             " pixels wide and high"));
         if (format_.anyChannels) {
             for (size_t c = 0; c < info.channels.size(); ++c) layout.sources.push_back(int(c));
             layout.names = info.channels;

@@ -409,6 +409,45 @@ TEST(Write, FailureWhileWritingLeavesNoTemporaryFile) {
     EXPECT_TRUE(fs::is_directory(dir.file("out.exr/keep")));
 }
 
+// A black RGB strip, one pixel high: wider than some formats allow.
+FileImage strip(int width) {
+    FileImage image;
+    image.spec = OIIO::ImageSpec(width, 1, 3, OIIO::TypeDesc::FLOAT);
+    image.pixels.assign(size_t(width) * 3, 0.0f);
+    return image;
+}
+
+// readAndWrite's error text, or "" when it worked.
+std::string writeError(const std::string& source, const std::string& target) {
+    try {
+        readAndWrite(source, target);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST(Write, FailureInsideTheImageLibraryLeavesThePreviousOutputUntouched) {
+    TempDir dir;
+    writeFile(dir.file("small.exr"), strip(4));
+    writeFile(dir.file("wide.exr"), strip(1100000));
+    fs::create_directories(dir.file("renders"));
+    const std::string target = dir.file("renders/out.png");
+    ASSERT_EQ(writeError(dir.file("small.exr"), target), "");
+    const std::string before = fileBytes(target);
+    // libpng refuses images wider than a million pixels, once the file is already open.
+    EXPECT_THAT(writeError(dir.file("wide.exr"), target), HasSubstr("cannot write '" + target + "'"));
+    EXPECT_EQ(fileBytes(target), before);
+    EXPECT_EQ(filesIn(dir.file("renders")), std::vector<std::string>{"out.png"});
+}
+
+TEST(Write, OversizedJpegIsAnErrorNotAnExit) {
+    TempDir dir;
+    writeFile(dir.file("wide.exr"), strip(70000));
+    EXPECT_THAT(writeError(dir.file("wide.exr"), dir.file("wide.jpg")), HasSubstr("at most 65500 pixels"));
+    EXPECT_EQ(filesIn(dir.path()), std::vector<std::string>{"wide.exr"});
+}
+
 TEST(Read, MissingFileErrorNamesNodeAndPath) {
     TempDir dir;
     GraphBuilder g;

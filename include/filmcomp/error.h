@@ -12,7 +12,8 @@ struct SourceLocation {
     int line = 0;    // 1-based; 0 = unknown
     int column = 0;  // 1-based; 0 = unknown
 
-    bool known() const { return line > 0; }
+    // Anything to show: a file position, or a named origin such as "--set blur.size".
+    bool known() const { return line > 0 || !file.empty(); }
     std::string str() const;  // "file:line:column", or "" when unknown
 };
 

@@ -5,9 +5,11 @@
 #include "nodes/constant.h"
 #include "nodes/crop.h"
 #include "nodes/defocus.h"
+#include "nodes/flare.h"
 #include "nodes/from_film_space.h"
 #include "nodes/grade.h"
 #include "nodes/merge.h"
+#include "nodes/motion_blur.h"
 #include "nodes/read.h"
 #include "nodes/shuffle.h"
 #include "nodes/to_film_space.h"
@@ -31,6 +33,8 @@ NodeRegistry& NodeRegistry::builtin() {
         r.add(nodes::shuffleNodeType());
         r.add(nodes::toFilmSpaceNodeType());
         r.add(nodes::defocusNodeType());
+        r.add(nodes::motionBlurNodeType());
+        r.add(nodes::flareNodeType());
         r.add(nodes::fromFilmSpaceNodeType());
         return r;
     }();

@@ -51,12 +51,16 @@ ScatterOp::ScatterOp(const NodeDecl& decl, OrdinaryInput ordinary) : Node(decl),
     reference_ = p.choice("quality", {"exact", "reference"}, "exact") == "reference";
 }
 
-std::vector<ParamSpec> ScatterOp::scatterParamSpecs() {
-    return {{"stain", ParamKind::Enum, "binary",
-             "binary: every covered pixel gets the full value (the paper); energy: value / stain area (light conserved)",
-             false, {"binary", "energy"}},
-            {"quality", ParamKind::Enum, "exact", "exact: span scatter; reference: brute-force splat (test oracle)",
-             false, {"exact", "reference"}}};
+std::vector<ParamSpec> ScatterOp::scatterParamSpecs(bool withStainMode) {
+    std::vector<ParamSpec> specs{{"quality", ParamKind::Enum, "exact",
+                                  "exact: span scatter; reference: brute-force splat (test oracle)", false,
+                                  {"exact", "reference"}}};
+    if (withStainMode)
+        specs.push_back({"stain", ParamKind::Enum, "binary",
+                         "binary: every covered pixel gets the full value (the paper); energy: value / stain area "
+                         "(light conserved)",
+                         false, {"binary", "energy"}});
+    return specs;
 }
 
 void ScatterOp::resolveChannels(const ImageInfo& input, const std::vector<std::string>& keepChannels) {

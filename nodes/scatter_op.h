@@ -41,9 +41,9 @@ public:
     Box2i inputRegion(size_t slot, const Box2i& tile) const override;
     void compute(TileContext& ctx) const final;
 
-    // Common parameters: `stain: binary | energy`, `quality: exact | reference`, to append to an
-    // op's NodeType parameter list.
-    static std::vector<ParamSpec> scatterParamSpecs();
+    // Common parameters, to append to an op's NodeType parameter list: `quality: exact |
+    // reference`, and `stain: binary | energy` for ops that move light rather than add it.
+    static std::vector<ParamSpec> scatterParamSpecs(bool withStainMode = true);
 
 protected:
     // Called by the op's prepare(): decides which channels are scattered (every channel of a

@@ -26,10 +26,21 @@ const std::vector<std::string> kBitsChoices = {"auto", "8", "16", "half", "float
 const std::vector<std::string> kExrCompressions = {"none", "zip",   "zips", "piz",
                                                    "rle",  "pxr24", "b44",  "dwaa"};
 
+std::string bitsName(Bits bits) {
+    switch (bits) {
+        case Bits::U8: return "8";
+        case Bits::U16: return "16";
+        case Bits::Half: return "half";
+        case Bits::Float: break;
+    }
+    return "float";
+}
+
+// `text` is one of kBitsChoices other than "auto" (the graph checked it).
 Bits parseBits(const std::string& text) {
-    if (text == "8") return Bits::U8;
-    if (text == "16") return Bits::U16;
-    return text == "half" ? Bits::Half : Bits::Float;
+    for (Bits bits : {Bits::U8, Bits::U16, Bits::Half})
+        if (bitsName(bits) == text) return bits;
+    return Bits::Float;
 }
 
 bool isFloat(Bits bits) { return bits == Bits::Half || bits == Bits::Float; }
@@ -62,8 +73,9 @@ const std::vector<FileFormat>& fileFormats() {
     using K = FileFormat::Kind;
     static const std::vector<FileFormat> formats = {
         {K::Exr, "EXR", {".exr"}, {Bits::Float, Bits::Half}, true, true, false, true, 0},
-        {K::Tiff, "TIFF", {".tif", ".tiff"}, {Bits::U16, Bits::U8, Bits::Half, Bits::Float}, true,
-         true, false, false, 0},
+        // OIIO writes half TIFFs as float, so half is not offered.
+        {K::Tiff, "TIFF", {".tif", ".tiff"}, {Bits::U16, Bits::U8, Bits::Float}, true, true, false,
+         false, 0},
         {K::Png, "PNG", {".png"}, {Bits::U8, Bits::U16}, false, true, true, false, 0},
         // libjpeg exits the process on larger images instead of returning an error.
         {K::Jpeg, "JPEG", {".jpg", ".jpeg"}, {Bits::U8}, false, false, false, false, 65500},
@@ -132,7 +144,7 @@ public:
     }
     ~TemporaryFile() {
         std::error_code ignored;
-        (void)ignored;
+        if (!committed_) fs::remove(path_, ignored);
     }
     TemporaryFile(const TemporaryFile&) = delete;
     TemporaryFile& operator=(const TemporaryFile&) = delete;
@@ -202,8 +214,11 @@ private:
         const std::string text = params.choice("bits", kBitsChoices, "auto");
         if (text == "auto") return format_.bits.front();
         const Bits bits = parseBits(text);
-        if (std::find(format_.bits.begin(), format_.bits.end(), bits) == format_.bits.end())
-            params.fail("bits", format_.name + " files cannot hold " + text + "-bit pixels");
+        if (std::find(format_.bits.begin(), format_.bits.end(), bits) == format_.bits.end()) {
+            std::string held;
+            for (Bits b : format_.bits) held += (held.empty() ? "" : ", ") + bitsName(b);
+            params.fail("bits", format_.name + " files hold bits " + held + ", not " + text);
+        }
         return bits;
     }
 
@@ -341,7 +356,7 @@ NodeType writeNodeType() {
          true, {}},
         {"bits", ParamKind::Enum, "auto",
          "pixel type: auto = float for EXR, 16 for TIFF, 8 for PNG and JPEG; EXR holds half or "
-         "float, TIFF any, PNG 8 or 16, JPEG 8",
+         "float, TIFF 8, 16 or float, PNG 8 or 16, JPEG 8",
          false, kBitsChoices},
         {"compression", ParamKind::Enum, "zip", "EXR compression (EXR only)", false,
          kExrCompressions},

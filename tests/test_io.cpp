@@ -221,6 +221,21 @@ TEST(Write, Tiff16EncodesSrgbAndRounds) {
     }
 }
 
+TEST(Write, TiffHoldsIntegerAndFloatPixels) {
+    TempDir dir;
+    writeFile(dir.file("colours.exr"), knownColours());
+    const std::pair<const char*, OIIO::TypeDesc> depths[] = {
+        {"8", OIIO::TypeDesc::UINT8}, {"float", OIIO::TypeDesc::FLOAT}};
+    for (const auto& [bits, type] : depths) {
+        const std::string target = dir.file(std::string("out-") + bits + ".tif");
+        readAndWrite(dir.file("colours.exr"), target, {{"bits", bits}});
+        const FileImage out = readFile(target);
+        EXPECT_EQ(out.spec.format, type) << bits;
+        // Float TIFFs stay linear under colorspace: auto; 8-bit ones are sRGB-encoded.
+        EXPECT_NEAR(out.at(4, 0, 0), type == OIIO::TypeDesc::UINT8 ? 118 / 255.0f : 0.18f, 1e-3) << bits;
+    }
+}
+
 TEST(Read, IntegerFilesAreDecodedFromSrgb) {
     TempDir dir;
     writeFile(dir.file("colours.exr"), knownColours());
@@ -495,9 +510,10 @@ TEST(Write, ParametersAreCheckedWhenTheGraphIsBuilt) {
         return "";
     };
     EXPECT_EQ(buildError({{"file", "x.exr"}, {"bits", "half"}}), "");
-    EXPECT_THAT(buildError({{"file", "x.png"}, {"bits", "half"}}), HasSubstr("PNG files cannot hold half"));
+    EXPECT_THAT(buildError({{"file", "x.png"}, {"bits", "half"}}), HasSubstr("PNG files hold bits 8, 16, not half"));
+    EXPECT_THAT(buildError({{"file", "x.tif"}, {"bits", "half"}}), HasSubstr("TIFF files hold bits 16, 8, float, not half"));
     EXPECT_THAT(buildError({{"file", "x.exr"}, {"bits", "8"}}), HasSubstr("'bits'"));
-    EXPECT_THAT(buildError({{"file", "x.jpg"}, {"bits", 16}}), HasSubstr("JPEG files cannot hold 16"));
+    EXPECT_THAT(buildError({{"file", "x.jpg"}, {"bits", 16}}), HasSubstr("JPEG files hold bits 8, not 16"));
     EXPECT_THAT(buildError({{"file", "x.tga"}}), HasSubstr("supported: .exr"));
     EXPECT_THAT(buildError({{"file", "x.png"}, {"compression", "zip"}}), HasSubstr("EXR files only"));
     EXPECT_THAT(buildError({{"file", "x.exr"}, {"compression", "lzma"}}), HasSubstr("'compression'"));

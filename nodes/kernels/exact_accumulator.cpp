@@ -5,7 +5,9 @@
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <new>
 #include <stdexcept>
+#include <vector>
 
 namespace filmcomp::kernels {
 namespace {
@@ -46,13 +48,42 @@ int bandOf(float v) {
 
 // The difference-buffer update of one span, for one band group of a quantised value:
 // +q at `begin`, -q at `end`. kFixedChannels > 0 lets the compiler unroll the channel loop into
-// a couple of vector adds; 0 means "channels known at run time". `q` must not alias `cells`
-// (the callers copy it to the stack, so it stays in registers across all the spans).
+// a couple of vector adds; 0 means "channels known at run time". `q` must not alias the cells
+// (callers copy it to the stack, so it stays in registers across all the spans).
 template <int kFixedChannels>
 inline void addDifference(uint64_t* begin, uint64_t* end, const uint64_t* q, int runtimeChannels) {
     const int channels = kFixedChannels > 0 ? kFixedChannels : runtimeChannels;
     for (int c = 0; c < channels; ++c) begin[c] += q[c];
     for (int c = 0; c < channels; ++c) end[c] -= q[c];
+}
+
+// One band buffer of the box, seen from a source at (sx, sy) relative to the box origin.
+struct SplatTarget {
+    uint64_t* cells;
+    ptrdiff_t rowCells;
+    int sx, sy, width;
+};
+
+// Adds one band group `q` to the spans from `s` on while they share s's weight; returns the
+// first span of another weight, or `last`. The rows are inside the box; the columns need
+// clipping only when the source's reach crosses a side of it (kClipColumns), so most sources
+// of a tile take the loop without any clipping.
+template <int kFixedChannels, bool kClipColumns>
+const Span* addRun(const SplatTarget& target, const Span* s, const Span* last, const uint64_t* q,
+                   int runtimeChannels) {
+    const ptrdiff_t channels = kFixedChannels > 0 ? kFixedChannels : runtimeChannels;
+    const float weight = s->weight;
+    for (; s != last && s->weight == weight; ++s) {
+        int x0 = target.sx + s->x0, x1 = target.sx + s->x1;
+        if (kClipColumns) {
+            x0 = std::max(x0, 0);
+            x1 = std::min(x1, target.width);
+            if (x0 >= x1) continue;
+        }
+        uint64_t* row = target.cells + (target.sy + s->dy) * target.rowCells;
+        addDifference<kFixedChannels>(row + x0 * channels, row + x1 * channels, q, runtimeChannels);
+    }
+    return s;
 }
 
 }  // namespace
@@ -67,26 +98,40 @@ void ExactAccumulator::reset(const Box2i& box) {
     for (Band& band : bands_) band.used = false;
 }
 
-uint64_t* ExactAccumulator::bandCells(int band) {
-    Band& b = bands_[size_t(band)];
-    if (!b.used) {
-        b.cells.assign(size_t(box_.height()) * cellsPerRow(), 0);
-        b.used = true;
-    }
-    return b.cells.data();
+constexpr std::align_val_t kCellAlignment{64};
+
+void ExactAccumulator::CellBuffer::AlignedDelete::operator()(uint64_t* p) const {
+    ::operator delete[](p, kCellAlignment);
 }
 
+uint64_t* ExactAccumulator::CellBuffer::zeroed(size_t count) {
+    if (count > capacity_) {
+        cells_.reset(static_cast<uint64_t*>(::operator new[](count * sizeof(uint64_t), kCellAlignment)));
+        capacity_ = count;
+    }
+    std::fill_n(cells_.get(), count, uint64_t(0));
+    return cells_.get();
+}
+
+uint64_t* ExactAccumulator::bandCells(int band) {
+    Band& b = bands_[size_t(band)];
+    if (b.used) return b.cells.data();
+    b.used = true;
+    return b.cells.zeroed(size_t(box_.height()) * cellsPerRow());
+}
+
+template <int kFixedChannels>
 void ExactAccumulator::quantiseInto(const float* values, float weight, Quantised& out) const {
-    const size_t channels = size_t(channels_);
+    const int channels = kFixedChannels > 0 ? kFixedChannels : channels_;
     out.groups = 0;
-    for (size_t c = 0; c < channels; ++c) {
+    for (int c = 0; c < channels; ++c) {
         const float v = values[c] * weight;
         assert(std::isfinite(v) && "ExactAccumulator: values must be finite");
         if (v == 0) continue;
         const int band = bandOf(v);
         int g = 0;
         while (g < out.groups && out.band[size_t(g)] != band) ++g;
-        uint64_t* q = out.q.data() + size_t(g) * channels;
+        uint64_t* q = out.q.data() + g * channels;
         if (g == out.groups) {
             out.band[size_t(g)] = band;
             std::fill(q, q + channels, uint64_t(0));
@@ -99,13 +144,13 @@ void ExactAccumulator::quantiseInto(const float* values, float weight, Quantised
 
 ExactAccumulator::Quantised ExactAccumulator::quantise(const float* values, float weight) const {
     Quantised q;
-    quantiseInto(values, weight, q);
+    quantiseInto<0>(values, weight, q);
     return q;
 }
 
 void ExactAccumulator::addSpan(int y, int x0, int x1, const float* values, float weight) {
     Quantised q;
-    quantiseInto(values, weight, q);
+    quantiseInto<0>(values, weight, q);
     addSpan(y, x0, x1, q);
 }
 
@@ -130,47 +175,46 @@ void ExactAccumulator::splat(int cx, int cy, const Stain& stain, const float* va
         return;
     if (std::all_of(values, values + channels_, [](float v) { return v == 0; })) return;
 
-    // Spans are sorted by dy, so the rows inside the box are one contiguous run.
+    // Spans are sorted by dy, so the rows inside the box are one contiguous run; most sources
+    // of a tile have all their rows inside and need no search.
     const Span* begin = stain.spans.data();
     const Span* end = begin + stain.spans.size();
-    auto rowBelow = [](const Span& s, int dy) { return s.dy < dy; };
-    const Span* first = std::lower_bound(begin, end, box_.y0 - cy, rowBelow);
-    const Span* last = std::lower_bound(first, end, box_.y1 - cy, rowBelow);
+    auto rowAbove = [](const Span& s, int dy) { return s.dy < dy; };
+    const Span* first =
+        cy - reach >= box_.y0 ? begin : std::lower_bound(begin, end, box_.y0 - cy, rowAbove);
+    const Span* last =
+        cy + reach < box_.y1 ? end : std::lower_bound(first, end, box_.y1 - cy, rowAbove);
+    const bool clipColumns = cx - reach < box_.x0 || cx + reach >= box_.x1;
     switch (channels_) {
-        case 1: return splatSpans<1>(cx, cy, first, last, values);
-        case 2: return splatSpans<2>(cx, cy, first, last, values);
-        case 3: return splatSpans<3>(cx, cy, first, last, values);
-        case 4: return splatSpans<4>(cx, cy, first, last, values);
-        default: return splatSpans<0>(cx, cy, first, last, values);
+        case 1: return splatSpans<1>(cx, cy, clipColumns, first, last, values);
+        case 2: return splatSpans<2>(cx, cy, clipColumns, first, last, values);
+        case 3: return splatSpans<3>(cx, cy, clipColumns, first, last, values);
+        case 4: return splatSpans<4>(cx, cy, clipColumns, first, last, values);
+        default: return splatSpans<0>(cx, cy, clipColumns, first, last, values);
     }
 }
 
 template <int kFixedChannels>
-void ExactAccumulator::splatSpans(int cx, int cy, const Span* first, const Span* last,
-                                  const float* values) {
-    const size_t channels = kFixedChannels > 0 ? size_t(kFixedChannels) : size_t(channels_);
-    const ptrdiff_t rowCells = ptrdiff_t(cellsPerRow());
-    // Source position relative to the box; spans are clipped to columns [0, width].
-    const int sx = cx - box_.x0, sy = cy - box_.y0, width = box_.width();
+void ExactAccumulator::splatSpans(int cx, int cy, bool clipColumns, const Span* first,
+                                  const Span* last, const float* values) {
+    const int channels = kFixedChannels > 0 ? kFixedChannels : channels_;
     Quantised value;
     // A run of spans with one weight shares one quantised value (a Defocus stain is one run).
     for (const Span* run = first; run != last;) {
+        const float weight = run->weight;
+        quantiseInto<kFixedChannels>(values, weight, value);
         const Span* runEnd = run;
-        while (runEnd != last && runEnd->weight == run->weight) ++runEnd;
-        quantiseInto(values, run->weight, value);
+        if (value.groups == 0)
+            while (runEnd != last && runEnd->weight == weight) ++runEnd;
         // One pass per band group (nearly always one) keeps q in registers and the inner loop
         // free of any per-span branch on bands.
         for (int g = 0; g < value.groups; ++g) {
             uint64_t q[kFixedChannels > 0 ? kFixedChannels : kMaxChannels];
-            std::copy_n(value.q.data() + size_t(g) * channels, channels, q);
-            uint64_t* cells = bandCells(value.band[size_t(g)]);
-            for (const Span* s = run; s != runEnd; ++s) {
-                const int x0 = std::max(sx + s->x0, 0), x1 = std::min(sx + s->x1, width);
-                if (x0 >= x1) continue;
-                uint64_t* row = cells + (sy + s->dy) * rowCells;
-                addDifference<kFixedChannels>(row + size_t(x0) * channels, row + size_t(x1) * channels,
-                                              q, channels_);
-            }
+            std::copy_n(value.q.data() + g * channels, channels, q);
+            const SplatTarget target{bandCells(value.band[size_t(g)]), ptrdiff_t(cellsPerRow()),
+                                     cx - box_.x0, cy - box_.y0, box_.width()};
+            runEnd = clipColumns ? addRun<kFixedChannels, true>(target, run, last, q, channels)
+                                 : addRun<kFixedChannels, false>(target, run, last, q, channels);
         }
         run = runEnd;
     }

@@ -42,7 +42,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <vector>
+#include <memory>
 
 namespace filmcomp::kernels {
 
@@ -89,17 +89,35 @@ public:
     void resolve(float* out, size_t pixelStride, size_t rowStride) const;
 
 private:
+    // Cell storage on 64-byte boundaries, so a 4-channel cell (32 bytes) never straddles a
+    // cache line. Grows, never shrinks: reset() and the next tile reuse it.
+    class CellBuffer {
+    public:
+        uint64_t* zeroed(size_t count);  // the first `count` cells, set to 0
+        uint64_t* data() { return cells_.get(); }
+        const uint64_t* data() const { return cells_.get(); }
+
+    private:
+        struct AlignedDelete {
+            void operator()(uint64_t* p) const;
+        };
+        std::unique_ptr<uint64_t[], AlignedDelete> cells_;
+        size_t capacity_ = 0;
+    };
     struct Band {
-        std::vector<uint64_t> cells;  // kept across reset(); only meaningful while `used`
+        CellBuffer cells;  // only meaningful while `used`
         bool used = false;
     };
 
     size_t cellsPerRow() const { return (size_t(box_.width()) + 1) * size_t(channels_); }
     uint64_t* bandCells(int band);  // allocates and zeroes the band for this tile on first use
-    // quantise() without a 2 KiB return copy, for the per-source hot path.
-    void quantiseInto(const float* values, float weight, Quantised& out) const;
+    // quantise() without a 2 KiB return copy; kFixedChannels > 0 unrolls it for the hot path.
     template <int kFixedChannels>
-    void splatSpans(int cx, int cy, const Span* first, const Span* last, const float* values);
+    void quantiseInto(const float* values, float weight, Quantised& out) const;
+    // splat() for the spans [first, last), whose rows are inside the box.
+    template <int kFixedChannels>
+    void splatSpans(int cx, int cy, bool clipColumns, const Span* first, const Span* last,
+                    const float* values);
 
     Box2i box_;
     int channels_ = 0;

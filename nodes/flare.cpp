@@ -1,0 +1,147 @@
+#include "nodes/flare.h"
+
+#include "nodes/film_space.h"
+#include "nodes/kernels/segment.h"
+#include "nodes/scatter_op.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace filmcomp::nodes {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+class Flare final : public ScatterOp {
+public:
+    explicit Flare(const NodeDecl& decl) : ScatterOp(decl, OrdinaryInput::Add) {
+        NodeParams p(decl);
+        threshold_ = p.number("threshold", 1.0);
+        streaks_ = p.integer("streaks", 4);
+        if (streaks_ < 0 || streaks_ > 64) p.fail("streaks", "must be from 0 to 64");
+        length_ = p.number("length", 60);
+        if (length_ < 0 || length_ > kernels::kMaxStainDiameter / 2)
+            p.fail("length", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter / 2)) + " pixels");
+        angle_ = p.number("angle", 0);
+        falloff_ = p.number("falloff", 2);
+        if (falloff_ < 0) p.fail("falloff", "must not be negative");
+        gain_ = p.number("gain", 0.25);
+        if (gain_ < 0) p.fail("gain", "must not be negative");
+        if (const Value* glow = p.find("glow")) {
+            for (const auto& [key, v] : glow->asMap()) {
+                if (key == "size") glowSize_ = v.asFiniteNumber();
+                else if (key == "gain") glowGain_ = v.asFiniteNumber();
+                else p.fail("glow", "unknown key '" + key + "' (size, gain)");
+            }
+            if (glowSize_ < 0 || glowSize_ > kernels::kMaxStainDiameter) p.fail("glow", "size must be from 0 to 2048 px");
+            if (glowGain_ < 0) p.fail("glow", "gain must not be negative");
+        }
+        stain_ = buildStain();
+    }
+
+    ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
+        if (!isFilmSpace(*in[0]) && !in[0]->rgb().valid()) fail("the input has no R, G, B channels to measure brightness");
+        return *in[0];
+    }
+
+    void prepare(PrepareContext& ctx) override {
+        const ImageInfo& info = ctx.inputInfo(0);
+        resolveChannels(info, {"Z"});
+        luminance_ = Luminance::of(info);
+        reach_ = 0;
+        // Simulate only what is called for: find out once whether anything emits at all.
+        const ImageBuffer src = ctx.input(0, info.dataWindow);
+        long long emitters = 0;
+        for (size_t i = 0; i < src.pixelCount(); ++i) emitters += emits(src.data() + i * size_t(src.channels()));
+        std::ostringstream threshold;
+        threshold << threshold_;
+        if (emitters == 0) {
+            ctx.note("nothing above threshold " + threshold.str() + ", skipped");
+            return;
+        }
+        reach_ = stain_.reach;
+        ctx.note(std::to_string(emitters) + " pixels above threshold " + threshold.str() + " emit flare");
+    }
+
+    int maxReach() const override { return reach_; }
+
+    void stains(TileContext&, const ImageBuffer& src, StainField& field) const override {
+        for (size_t i = 0; i < field.perPixel.size(); ++i)
+            if (emits(src.data() + i * size_t(src.channels()))) field.perPixel[i] = &stain_;
+    }
+
+private:
+    // Brightness that decides emission: film.L in film space, else the paper's digital luminance.
+    struct Luminance {
+        int film = -1, r = -1, g = -1, b = -1;
+        static Luminance of(const ImageInfo& info) {
+            Luminance l;
+            if (isFilmSpace(info)) l.film = info.channelIndex(kFilmLuminance);
+            else {
+                const ImageInfo::Rgb rgb = info.rgb();
+                l.r = rgb.r, l.g = rgb.g, l.b = rgb.b;
+            }
+            return l;
+        }
+        double of(const float* px) const { return film >= 0 ? px[film] : 0.3 * px[r] + 0.59 * px[g] + 0.11 * px[b]; }
+    };
+
+    bool emits(const float* px) const { return luminance_.of(px) > threshold_; }
+
+    // The emitter's stain: itself (weight 1), `streaks` rays and the glow disc, all added.
+    kernels::Stain buildStain() const {
+        std::vector<kernels::Span> spans{{0, 0, 1, 1.0f}};
+        for (int k = 0; k < streaks_ && length_ >= 1; ++k) {
+            const double a = (angle_ + 360.0 * k / streaks_) * kPi / 180;
+            const double dx = std::cos(a), dy = -std::sin(a);  // screen angle, pixel y down
+            // Start half a pixel out along the major axis, so the ray never covers the emitter itself.
+            const double start = 0.5 / std::max(std::fabs(dx), std::fabs(dy));
+            const kernels::Stain ray = kernels::segmentStain(
+                dx * start, dy * start, dx * length_, dy * length_, [&](double t) {
+                    const double r = start + t * (length_ - start);
+                    return float(gain_ * std::pow(1 - r / length_, falloff_));
+                });
+            spans.insert(spans.end(), ray.spans.begin(), ray.spans.end());
+        }
+        const double radius = glowSize_ / 2;
+        const int extent = int(std::ceil(radius));
+        for (int y = -extent; y <= extent; ++y)
+            for (int x = -extent; x <= extent; ++x) {
+                const double r = std::hypot(double(x), double(y));
+                if ((x == 0 && y == 0) || r >= radius) continue;
+                const double w = glowGain_ * (1 - r / radius) * (1 - r / radius);
+                if (w > 0) spans.push_back({y, x, x + 1, float(w)});
+            }
+        return kernels::stainFromSpans(std::move(spans));
+    }
+
+    double threshold_ = 1, length_ = 60, angle_ = 0, falloff_ = 2, gain_ = 0.25;
+    int streaks_ = 4;
+    double glowSize_ = 0, glowGain_ = 0.1;
+    kernels::Stain stain_;
+    // Per render.
+    Luminance luminance_;
+    int reach_ = 0;
+};
+
+}  // namespace
+
+NodeType flareNodeType() {
+    std::vector<ParamSpec> params{
+        {"in", ParamKind::Input, "", "image (film space or ordinary)", true},
+        {"threshold", ParamKind::Number, "1", "luminance (film.L in film space) above which a pixel emits"},
+        {"streaks", ParamKind::Integer, "4", "number of star rays (0 = none)"},
+        {"length", ParamKind::Number, "60", "ray length in px"},
+        {"angle", ParamKind::Number, "0", "direction of the first ray, degrees counter-clockwise from +x on screen"},
+        {"falloff", ParamKind::Number, "2", "ray weight = gain * (1 - r / length) ^ falloff"},
+        {"gain", ParamKind::Number, "0.25", "ray weight at the emitter"},
+        {"glow", ParamKind::Map, "-", "{size: diameter px, gain: g}: a soft halo, weight g * (1 - r / radius)^2"}};
+    for (ParamSpec& spec : ScatterOp::scatterParamSpecs(false)) params.push_back(std::move(spec));
+    return {"Flare",
+            "Pixels above the threshold add star rays and a glow to every channel (film.L too, so on black a ray "
+            "shows the source's colour); pixels below emit nothing, and tiles no emitter reaches pass through.",
+            std::move(params), [](const NodeDecl& d) { return std::make_unique<Flare>(d); }};
+}
+
+}  // namespace filmcomp::nodes

@@ -1,0 +1,175 @@
+#include "nodes/motion_blur.h"
+
+#include "nodes/kernels/segment.h"
+#include "nodes/scatter_op.h"
+
+#include <cmath>
+#include <cstring>
+#include <optional>
+#include <unordered_map>
+
+namespace filmcomp::nodes {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Shutter {
+    double open = -0.25, close = 0.25;  // in frames; the streak is centred on the pixel by default
+    double duration() const { return close - open; }
+};
+
+Shutter readShutter(const Value& v) {
+    std::vector<double> s = v.asNumbers();
+    if (s.size() != 2 || !std::isfinite(s[0]) || !std::isfinite(s[1]) || s[1] < s[0])
+        throw Error("shutter is [open, close] in frames with open <= close", v.where);
+    return {s[0], s[1]};
+}
+
+class MotionBlur final : public ScatterOp {
+public:
+    explicit MotionBlur(const NodeDecl& decl) : ScatterOp(decl, OrdinaryInput::Normalise) {
+        NodeParams p(decl);
+        const bool constant = p.has("length") || p.has("angle");
+        if (constant && p.has("vectors")) p.fail("vectors", "give either length/angle or vectors, not both");
+        if (!constant && !p.has("vectors")) fail("needs length and angle (constant motion) or vectors (per pixel)");
+        if (constant) {
+            const double length = p.number("length", 0);
+            if (length < 0 || length > kernels::kMaxStainDiameter)
+                p.fail("length", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter)) + " pixels");
+            const double angle = p.number("angle", 0) * kPi / 180;
+            // Screen angles are counter-clockwise from +x with y up; pixels have y down.
+            constantStreak_ = {length * std::cos(angle), -length * std::sin(angle)};
+        }
+        const std::vector<std::string> names = [&] {
+            const Value* v = p.find("vector_channels");
+            if (!v) return std::vector<std::string>{"u", "v"};
+            std::vector<std::string> out;
+            for (const Value& name : v->asList()) out.push_back(name.asString());
+            if (out.size() != 2) p.fail("vector_channels", "expected two channel names [u, v]");
+            return out;
+        }();
+        vectorChannels_ = names;
+        if (const Value* camera = p.find("camera")) {
+            if (!camera->isString() || camera->asString() != "scene")
+                p.fail("camera", "MotionBlur takes 'camera: scene' (the shutter of settings.camera)");
+            if (p.has("shutter")) p.fail("shutter", "give shutter or camera: scene, not both");
+            shutterFromScene_ = true;
+        }
+        if (const Value* s = p.find("shutter")) {
+            try {
+                shutter_ = readShutter(*s);
+            } catch (const Error& e) {
+                p.fail("shutter", e.message());
+            }
+        }
+    }
+
+    std::vector<std::string> inputSlots() const override { return {"in", "vectors"}; }
+    bool inputOptional(size_t slot) const override { return slot == 1; }
+    ImageInfo info(const std::vector<const ImageInfo*>& in) const override { return *in[0]; }
+
+    void prepare(PrepareContext& ctx) override {
+        if (shutterFromScene_) {
+            const Value* s = ctx.settings().camera.find("shutter");
+            if (!s) fail("camera: scene, but settings.camera has no shutter");
+            shutter_ = readShutter(*s);
+        }
+        resolveChannels(ctx.inputInfo(0), {"Z"});
+        reach_ = 0;
+        if (shutter_.duration() == 0) {
+            ctx.note("shutter closed (open == close): nothing moves, skipped");
+            return;
+        }
+        if (constantStreak_) {
+            streak_ = pathStain(constantStreak_->first / shutter_.duration(), constantStreak_->second / shutter_.duration());
+            reach_ = streak_.reach;
+        } else {
+            const ImageInfo& info = ctx.inputInfo(1);
+            uIndex_ = info.channelIndex(vectorChannels_[0]);
+            vIndex_ = info.channelIndex(vectorChannels_[1]);
+            if (uIndex_ < 0 || vIndex_ < 0)
+                fail("the vectors input has no channels '" + vectorChannels_[0] + "', '" + vectorChannels_[1] + "'");
+            // The reach is the longest path of this frame.
+            const ImageBuffer vectors = ctx.input(1, info.dataWindow);
+            double longest = 0;
+            for (size_t i = 0; i < vectors.pixelCount(); ++i) {
+                const float* px = vectors.data() + i * size_t(vectors.channels());
+                longest = std::max(longest, std::hypot(double(px[uIndex_]), double(px[vIndex_])));
+            }
+            const double extent = longest * std::max(std::fabs(shutter_.open), std::fabs(shutter_.close));
+            reach_ = int(std::min(std::ceil(extent) + 1, kernels::kMaxStainDiameter));
+        }
+        if (reach_ == 0) ctx.note("every path is shorter than a pixel: nothing moves, skipped");
+    }
+
+    int maxReach() const override { return reach_; }
+
+    void stains(TileContext& ctx, const ImageBuffer&, StainField& field) const override {
+        if (constantStreak_) {
+            std::fill(field.perPixel.begin(), field.perPixel.end(), &streak_);
+            return;
+        }
+        const ImageBuffer vectors = ctx.input(1, field.region);
+        // Pixels moving alike share one rasterised path: keyed by the exact bits of (u, v).
+        std::unordered_map<uint64_t, const kernels::Stain*> paths;
+        size_t i = 0;
+        for (int y = field.region.y0; y < field.region.y1; ++y)
+            for (int x = field.region.x0; x < field.region.x1; ++x, ++i) {
+                const float* px = vectors.pixel(x, y);
+                float u = px[uIndex_], v = px[vIndex_];
+                if (!std::isfinite(u) || !std::isfinite(v)) u = v = 0;  // no motion where vectors are broken
+                uint32_t bu, bv;
+                std::memcpy(&bu, &u, 4);
+                std::memcpy(&bv, &v, 4);
+                const kernels::Stain*& path = paths[(uint64_t(bu) << 32) | bv];
+                if (!path) path = &field.keep(pathStain(u, -double(v)));  // +v is up on screen
+                field.perPixel[i] = path;
+            }
+    }
+
+private:
+    // The path of a pixel moving (dx, dy) pixels per frame during the shutter interval; a path
+    // shorter than one pixel leaves the pixel untouched. Longer paths than the reach limit are
+    // shortened to it.
+    kernels::Stain pathStain(double dx, double dy) const {
+        double ax = dx * shutter_.open, ay = dy * shutter_.open, bx = dx * shutter_.close, by = dy * shutter_.close;
+        if (std::max(std::fabs(bx - ax), std::fabs(by - ay)) < 1) return identityStain();
+        const double limit = reach_ > 0 ? double(reach_) : kernels::kMaxStainDiameter;
+        const double far = std::max({std::fabs(ax), std::fabs(ay), std::fabs(bx), std::fabs(by)});
+        if (far > limit) {
+            const double s = limit / far;
+            ax *= s, ay *= s, bx *= s, by *= s;
+        }
+        return kernels::segmentStain(ax, ay, bx, by, [](double) { return 1.0f; });
+    }
+
+    std::optional<std::pair<double, double>> constantStreak_;  // (dx, dy) over the whole shutter
+    std::vector<std::string> vectorChannels_;
+    bool shutterFromScene_ = false;
+    Shutter shutter_;
+    // Per render.
+    int reach_ = 0;
+    kernels::Stain streak_;
+    int uIndex_ = -1, vIndex_ = -1;
+};
+
+}  // namespace
+
+NodeType motionBlurNodeType() {
+    std::vector<ParamSpec> params{
+        {"in", ParamKind::Input, "", "image to blur", true},
+        {"length", ParamKind::Number, "-", "constant motion: streak length in px over the whole shutter interval"},
+        {"angle", ParamKind::Number, "0", "constant motion: direction, degrees counter-clockwise from +x on screen"},
+        {"vectors", ParamKind::Input, "-", "per-pixel motion: node with u, v in px per frame (+v up on screen)"},
+        {"vector_channels", ParamKind::List, "[u, v]", "names of the vector channels"},
+        {"shutter", ParamKind::List, "[-0.25, 0.25]", "[open, close] in frames; [0, 0.5] puts the streak ahead"},
+        {"camera", ParamKind::String, "-", "'scene': take the shutter from settings.camera.shutter"}};
+    for (ParamSpec& spec : ScatterOp::scatterParamSpecs()) params.push_back(std::move(spec));
+    return {"MotionBlur",
+            "Scatters each pixel along the exact rasterised path it travels while the shutter is open "
+            "(pixels with centres on the segment, half-open along its major axis). Paths under a pixel leave it untouched.",
+            std::move(params), [](const NodeDecl& d) { return std::make_unique<MotionBlur>(d); }};
+}
+
+}  // namespace filmcomp::nodes

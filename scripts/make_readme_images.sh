@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Renders the example scenes and makes the README's before/after pictures in docs/images/:
+#   plate_before.png    the synthetic night-city plate, sharp (examples/plate.exr)
+#   defocus_after.png   examples/defocus.yaml: depth-driven defocus, artist curve, binary stains
+#   defocus_camera.png  examples/defocus_camera.yaml: thin-lens camera, energy stains
+#   constant.png        examples/constant.yaml: one stain size everywhere (the paper's Figure 8)
+#   bokeh_zoom.png      a 3x close-up of the skyline bokeh in defocus_after (hexagonal stains)
+# 640 px wide sRGB PNGs; needs a built filmcomp (scripts/build.sh) and oiiotool.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bin="${FILMCOMP:-$root/build/bin/filmcomp}"  # FILMCOMP=path picks another build
+out="$root/docs/images"
+[[ -x "$bin" ]] || "$root/scripts/build.sh" >/dev/null
+/usr/bin/python3 "$root/scripts/make_example_plate.py" >/dev/null
+mkdir -p "$out"
+# oiiotool converts with filmcomp's own colour config, so both agree on "linear" and "sRGB".
+export OCIO="$root/nodes/ocio/config.ocio"
+
+for scene in defocus defocus_camera constant; do
+  "$bin" render "$root/examples/$scene.yaml" --quiet
+done
+
+# A linear EXR -> a 640x360 sRGB PNG (filtered down in linear light, then encoded).
+to_png() {
+  oiiotool "$1" --ch R,G,B --resize 640x360 --colorconvert linear sRGB -d uint8 -o "$2"
+}
+to_png "$root/examples/plate.exr" "$out/plate_before.png"
+to_png "$root/examples/out/defocus.exr" "$out/defocus_after.png"
+to_png "$root/examples/out/defocus_camera.exr" "$out/defocus_camera.png"
+to_png "$root/examples/out/constant.exr" "$out/constant.png"
+# 213x120 px of the skyline, blown up 3x without smoothing so the stain edges stay visible.
+oiiotool "$root/examples/out/defocus.exr" --ch R,G,B --cut 213x120+590+85 \
+  --resize:filter=box 639x360 --colorconvert linear sRGB -d uint8 -o "$out/bokeh_zoom.png"
+
+for f in plate_before defocus_after defocus_camera constant bokeh_zoom; do
+  printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"
+done

@@ -1,0 +1,212 @@
+#!/usr/bin/python3
+"""Times filmcomp on a 3-node pointwise chain against oiiotool doing the same operations.
+
+    Read -> Grade (gain 1.2,1.0,0.9, offset 0.01, gamma 1.1) -> ColorSpace (linear -> ACEScg) -> Write
+
+on a 4096x2160 float RGBA EXR, uncompressed in and out, in the same run: filmcomp render at all
+cores, 1 and 2 threads, and `oiiotool in.exr --mulc --addc --powc --colorconvert -o out.exr`,
+both with filmcomp's OCIO config (nodes/ocio/config.ocio). Runs alternate (one warm-up each, then
+--repeats timed rounds); the medians and the ratio filmcomp / oiiotool are printed, the two
+outputs are compared (max abs difference), and the results replace the section
+"## Pointwise chain vs oiiotool" of docs/benchmarks.md (other sections are kept).
+
+    /usr/bin/python3 tests/bench/pointwise_vs_oiiotool.py [--repeats 5] [--no-doc]
+"""
+
+import argparse
+import datetime
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import OpenImageIO as oiio
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+W, H = 4096, 2160
+GAIN, OFFSET, GAMMA = (1.2, 1.0, 0.9), 0.01, 1.1
+HEADING = "## Pointwise chain vs oiiotool"
+
+
+def make_input(path):
+    """A deterministic 4096x2160 float RGBA image: smooth gradients, noise and a few HDR values."""
+    rng = np.random.default_rng(4096)
+    y, x = np.mgrid[0:H, 0:W].astype(np.float32)
+    rgba = np.empty((H, W, 4), np.float32)
+    rgba[..., 0] = x / W
+    rgba[..., 1] = y / H
+    rgba[..., 2] = 0.5 + 0.5 * np.sin(x * 0.01) * np.cos(y * 0.013)
+    rgba[..., :3] *= 1.0 + 0.2 * rng.standard_normal((H, W, 3), np.float32)
+    rgba[..., :3] = np.abs(rgba[..., :3])
+    hot = rng.random((H, W)) < 0.001
+    rgba[hot, :3] *= 20.0  # a sprinkle of HDR values
+    rgba[..., 3] = 1.0
+    spec = oiio.ImageSpec(W, H, 4, oiio.FLOAT)
+    spec.channelnames = ("R", "G", "B", "A")
+    spec.attribute("compression", "none")
+    out = oiio.ImageOutput.create(path)
+    if out is None or not out.open(path, spec) or not out.write_image(rgba):
+        sys.exit("cannot write %s: %s" % (path, oiio.geterror()))
+    out.close()
+
+
+def write_scene(path, src, dst):
+    with open(path, "w") as f:
+        f.write(
+            "filmcomp: 1\n"
+            "settings: {tile_size: 128, threads: 0}\n"
+            "nodes:\n"
+            "  - {id: read, type: Read, file: %s}\n"
+            "  - {id: grade, type: Grade, in: read, gain: [%s], offset: %s, gamma: %s}\n"
+            "  - {id: aces, type: ColorSpace, in: grade, from: linear, to: ACEScg}\n"
+            "  - {id: write, type: Write, in: aces, file: %s, bits: float, compression: none}\n"
+            % (src, ", ".join(str(g) for g in GAIN), OFFSET, GAMMA, dst))
+
+
+def timed(cmd, env):
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    dt = time.perf_counter() - t0
+    if r.returncode != 0:
+        sys.exit("failed (%d): %s\n%s" % (r.returncode, " ".join(cmd), r.stderr))
+    return dt
+
+
+def read_pixels(path):
+    buf = oiio.ImageBuf(path)
+    px = buf.get_pixels(oiio.FLOAT)
+    if px is None or px.size == 0:
+        sys.exit("cannot read %s: %s" % (path, buf.geterror()))
+    return np.asarray(px).reshape(buf.spec().height, buf.spec().width, buf.spec().nchannels), buf.spec()
+
+
+def machine_facts():
+    model = "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    ver = subprocess.run(["oiiotool", "--version"], stdout=subprocess.PIPE, text=True).stdout.strip()
+    load = "%.2f %.2f %.2f" % os.getloadavg()
+    return {"nproc": os.cpu_count(), "cpu": model, "kernel": platform.release(), "oiiotool": ver, "load": load}
+
+
+def update_doc(path, section):
+    text = open(path).read() if os.path.exists(path) else "# Benchmarks\n"
+    # Our section runs from its heading to the next "## " heading (or the end).
+    pat = re.compile(r"^%s\n.*?(?=^## |\Z)" % re.escape(HEADING), re.S | re.M)
+    if pat.search(text):
+        text = pat.sub(lambda _: section, text, count=1)
+    else:
+        text = text.rstrip("\n") + "\n\n" + section
+    with open(path, "w") as f:
+        f.write(text.rstrip("\n") + "\n")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5, help="timed rounds (3-5 is plenty)")
+    ap.add_argument("--filmcomp", default=os.path.join(ROOT, "build", "bin", "filmcomp"))
+    ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "benchmarks.md"))
+    ap.add_argument("--no-doc", action="store_true", help="print only, leave docs/benchmarks.md alone")
+    args = ap.parse_args()
+    if not os.access(args.filmcomp, os.X_OK):
+        sys.exit("no filmcomp at %s: build it first (scripts/build.sh)" % args.filmcomp)
+    if shutil.which("oiiotool") is None:
+        sys.exit("oiiotool is missing (apt-get install openimageio-tools)")
+
+    env = dict(os.environ, OCIO=os.path.join(ROOT, "nodes", "ocio", "config.ocio"))
+    tmp = tempfile.mkdtemp(prefix="fc_pointwise_")
+    try:
+        src = os.path.join(tmp, "in.exr")
+        make_input(src)
+        scene = os.path.join(tmp, "chain.yaml")
+        fc_out, oi_out = os.path.join(tmp, "filmcomp.exr"), os.path.join(tmp, "oiiotool.exr")
+        write_scene(scene, src, fc_out)
+        inv = 1.0 / GAMMA
+        oiiotool = ["oiiotool", src,
+                    "--mulc", "%s,%s,%s,1" % GAIN,
+                    "--addc", "%s,%s,%s,0" % (OFFSET, OFFSET, OFFSET),
+                    "--powc", "%.9g,%.9g,%.9g,1" % (inv, inv, inv),
+                    "--colorconvert", "linear", "ACEScg",
+                    "-d", "float", "--compression", "none", "-o", oi_out]
+        runs = {
+            "filmcomp (all cores)": [args.filmcomp, "render", scene, "--quiet"],
+            "filmcomp --threads 1": [args.filmcomp, "render", scene, "--quiet", "--threads", "1"],
+            "filmcomp --threads 2": [args.filmcomp, "render", scene, "--quiet", "--threads", "2"],
+            "oiiotool (all cores)": oiiotool,
+            "oiiotool --threads 1": ["oiiotool", "--threads", "1"] + oiiotool[1:],
+        }
+        times = {k: [] for k in runs}
+        for cmd in runs.values():  # warm-up: page cache, OCIO processors, dynamic loading
+            timed(cmd, env)
+        for _ in range(args.repeats):
+            for name, cmd in runs.items():
+                times[name].append(timed(cmd, env))
+        med = {k: statistics.median(v) for k, v in times.items()}
+
+        a, spec_a = read_pixels(fc_out)
+        b, spec_b = read_pixels(oi_out)
+        if a.shape != b.shape:
+            sys.exit("outputs differ in shape: filmcomp %s, oiiotool %s" % (a.shape, b.shape))
+        diff = np.abs(a.astype(np.float64) - b.astype(np.float64))
+        per_channel = {name: float(diff[..., i].max()) for i, name in enumerate(spec_a.channelnames)}
+        rel = float((diff[..., :3] / np.maximum(np.abs(b[..., :3]), 1e-6)).max())
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+    facts = machine_facts()
+    mpix = W * H / 1e6
+    ratio = med["filmcomp (all cores)"] / med["oiiotool (all cores)"]
+    ratio1 = med["filmcomp --threads 1"] / med["oiiotool --threads 1"]
+    lines = ["%-22s median %.3f s  (%.1f Mpx/s)   runs: %s" %
+             (k, v, mpix / v, " ".join("%.3f" % t for t in times[k])) for k, v in med.items()]
+    print("\n".join(lines))
+    print("ratio filmcomp / oiiotool (all cores): %.2f" % ratio)
+    print("ratio filmcomp / oiiotool (1 thread):  %.2f" % ratio1)
+    print("max abs difference per channel: " + ", ".join("%s %.3g" % kv for kv in per_channel.items()))
+    print("max relative difference (R, G, B): %.3g" % rel)
+
+    rows = "\n".join("| %s | %.3f | %.1f | %s |" % (k, v, mpix / v, " ".join("%.3f" % t for t in times[k]))
+                     for k, v in med.items())
+    section = f"""{HEADING}
+
+`tests/bench/pointwise_vs_oiiotool.py` (run with `/usr/bin/python3`; {datetime.date.today().isoformat()}).
+A {W}x{H} float RGBA EXR (uncompressed, {W * H * 16 / 2**20:.0f} MiB of pixels) goes through
+Read -> Grade (gain {list(GAIN)}, offset {OFFSET}, gamma {GAMMA}) -> ColorSpace (linear -> ACEScg) ->
+Write (float EXR, compression none), once by `filmcomp render` and once by
+`oiiotool in.exr --mulc 1.2,1.0,0.9,1 --addc 0.01,0.01,0.01,0 --powc {inv:.6g},{inv:.6g},{inv:.6g},1
+--colorconvert linear ACEScg -d float --compression none -o out.exr`, both with
+`OCIO=nodes/ocio/config.ocio`. Wall time of the whole process (file read and write included), one
+warm-up run each, then {args.repeats} rounds alternating between the commands; medians:
+
+| command | median s | Mpx/s | runs (s) |
+| --- | --- | --- | --- |
+{rows}
+
+- **ratio filmcomp / oiiotool, all cores: {ratio:.2f}**; at one thread each: {ratio1:.2f}
+  (below 1 means filmcomp is faster).
+- outputs agree: max abs difference per channel {", ".join("%s %.3g" % kv for kv in per_channel.items())};
+  largest relative difference in R, G, B {rel:.3g}.
+- machine: nproc {facts["nproc"]}, CPU "{facts["cpu"]}", Linux {facts["kernel"]}, oiiotool {facts["oiiotool"]};
+  load average after the run {facts["load"]} (a busy machine spreads the runs: compare medians).
+"""
+    if not args.no_doc:
+        os.makedirs(os.path.dirname(args.doc), exist_ok=True)
+        update_doc(args.doc, section)
+        print("updated %s" % args.doc)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

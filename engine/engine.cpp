@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <mutex>
 #include <optional>
@@ -47,6 +48,13 @@ struct NodeCounters {
     std::atomic<long long> tiles{0};
     std::atomic<long long> skipped{0};
     std::atomic<int64_t> nanos{0};
+    std::mutex eventsMutex;
+    std::map<std::string, long long> events;
+
+    void add(const std::string& event, long long n) {
+        std::lock_guard<std::mutex> lock(eventsMutex);
+        events[event] += n;
+    }
 };
 
 }  // namespace
@@ -183,6 +191,7 @@ struct Engine::Impl {
             counters[i].tiles = 0;
             counters[i].skipped = 0;
             counters[i].nanos = 0;
+            counters[i].events.clear();
         }
         stats = RenderStats{};
     }
@@ -196,6 +205,7 @@ struct Engine::Impl {
             s.tiles = counters[i].tiles;
             s.skippedTiles = counters[i].skipped;
             s.seconds = double(counters[i].nanos) * 1e-9;
+            s.counts = counters[i].events;
             if (isNeeded[i]) s.notes = notes[i];
         }
         stats.seconds = double(nanosSince(start)) * 1e-9;
@@ -300,6 +310,10 @@ public:
         const auto start = Clock::now();
         forwarded_ = hold(src, {tx_, ty_});
         waitedNanos_ += nanosSince(start);
+    }
+
+    void count(const std::string& event, long long n) override {
+        if (n != 0) engine_.counters[size_t(node_)].add(event, n);
     }
 
     TilePtr result() {

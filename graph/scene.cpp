@@ -90,10 +90,26 @@ SceneSettings readSettings(const Value* settings) {
         if (s.cacheMegabytes < 0) throw Error("cache_mb must not be negative", v->where);
     }
     if (const Value* v = settings->find("camera")) {
-        v->asMap();
+        if (!v->isMap()) throw Error("'camera': expected a map of camera settings, got " + v->describe(), v->where);
         s.camera = *v;
     }
     return s;
+}
+
+// Replaces (or adds) map[path[i]]...[path.back()] with `value`; a missing or non-map level
+// becomes a map.
+void setPath(Value::Map& map, const std::vector<std::string>& path, size_t i, Value value) {
+    auto entry = std::find_if(map.begin(), map.end(), [&](const auto& kv) { return kv.first == path[i]; });
+    if (entry == map.end()) entry = map.insert(map.end(), {path[i], Value()});
+    if (i + 1 == path.size()) {
+        entry->second = std::move(value);
+        return;
+    }
+    Value::Map inner = entry->second.isMap() ? entry->second.asMap() : Value::Map{};
+    setPath(inner, path, i + 1, std::move(value));
+    const SourceLocation where = entry->second.where;
+    entry->second = Value::map(std::move(inner));
+    entry->second.where = where;
 }
 
 void applyOverrides(std::vector<NodeDecl>& decls, const std::vector<ParamOverride>& overrides) {
@@ -109,10 +125,11 @@ void applyOverrides(std::vector<NodeDecl>& decls, const std::vector<ParamOverrid
             throw Error("--set " + o.nodeId + "." + o.key + ": cannot parse '" + o.valueText + "': " + e.msg);
         }
         value.where = {"--set " + o.nodeId + "." + o.key, 0, 0};
-        auto param = std::find_if(decl->params.begin(), decl->params.end(),
-                                  [&](const auto& kv) { return kv.first == o.key; });
-        if (param != decl->params.end()) param->second = std::move(value);
-        else decl->params.emplace_back(o.key, std::move(value));
+        // "curve.gamma" reaches into the map held by "curve".
+        std::vector<std::string> path;
+        std::istringstream keys(o.key);
+        for (std::string k; std::getline(keys, k, '.');) path.push_back(k);
+        setPath(decl->params, path, 0, std::move(value));
     }
 }
 
@@ -147,6 +164,7 @@ Scene parseScene(const std::string& yamlText, const std::string& displayName, co
 
     const Value& nodes = required(root, "nodes", "(the list of nodes)");
     std::vector<NodeDecl> decls;
+    if (!nodes.isList()) throw Error("'nodes': expected a list of nodes, got " + nodes.describe(), nodes.where);
     for (const Value& item : nodes.asList()) {
         if (!item.isMap()) throw Error("each node is a map with 'id' and 'type'", item.where);
         NodeDecl decl;
@@ -154,6 +172,8 @@ Scene parseScene(const std::string& yamlText, const std::string& displayName, co
         decl.baseDir = baseDir;
         const Value& id = required(item, "id", "for this node");
         const Value& type = required(item, "type", "for this node");
+        if (!id.isString()) throw Error("'id': expected a string, got " + id.describe(), id.where);
+        if (!type.isString()) throw Error("'type': expected a node type name, got " + type.describe(), type.where);
         decl.id = id.asString();
         if (decl.id.empty()) throw Error("empty node id", id.where);
         decl.type = type.asString();

@@ -14,8 +14,10 @@ public:
         NodeParams p(decl);
         std::vector<double> b = p.numbers("box", {});
         if (b.size() != 4) p.fail("box", "expected [x0, y0, x1, y1] in pixels (y down, x1/y1 excluded)");
-        for (double v : b)
-            if (v != std::floor(v) || std::fabs(v) > 1 << 20) p.fail("box", "expected whole pixel coordinates");
+        for (double v : b) {
+            if (v != std::floor(v)) p.fail("box", "expected whole pixel coordinates");
+            if (std::fabs(v) > 1 << 20) p.fail("box", "pixel coordinates must lie within +-1048576");
+        }
         box_ = {int(b[0]), int(b[1]), int(b[2]), int(b[3])};
         if (box_.empty()) p.fail("box", "is empty (x1 <= x0 or y1 <= y0)");
         reformat_ = p.boolean("reformat", false);

@@ -6,6 +6,9 @@
 #include <OpenImageIO/imagebuf.h>
 
 #include <algorithm>
+#include <array>
+#include <iomanip>
+#include <sstream>
 #include <cfloat>
 #include <cmath>
 #include <memory>
@@ -137,11 +140,15 @@ double unitsToMetres(const NodeParams& p) {
 class Defocus final : public ScatterOp {
 public:
     explicit Defocus(const NodeDecl& decl)
-        : ScatterOp(decl, OrdinaryInput::Normalise), shape_(readAperture(NodeParams(decl))) {
+        : ScatterOp(decl, OrdinaryInput::Normalise, {"exact", "reference", "multires", "preview"}),
+          shape_(readAperture(NodeParams(decl))) {
         NodeParams p(decl);
         depthChannel_ = p.string("depth_channel", "");
-        levels_ = p.integer("levels", 256);
+        levels_ = p.integer("levels", quality() == "preview" ? 32 : 256);
         if (levels_ < 2 || levels_ > 4096) p.fail("levels", "must be from 2 to 4096");
+        // Diameters from which stains are scattered at 1/2 and 1/4 resolution.
+        if (quality() == "multires") coarseFrom_ = {32, 96};
+        if (quality() == "preview") coarseFrom_ = {8, 24};
         if (p.has("max_size")) {
             maxSize_ = p.number("max_size", 0);
             if (maxSize_ < 0 || maxSize_ > kernels::kMaxStainDiameter)
@@ -231,30 +238,58 @@ public:
                 }
             }
         }
-        bank_ = std::make_shared<StainBank>(shape_, maxDiameter, levels_);
-        // In front of the focus plane a thin lens images the aperture upside down (point-reflected).
-        if (lens_) flippedBank_ = std::make_shared<std::vector<Stain>>(flipAll(*bank_));
-        if (bank_->maxReach() == 0) ctx.note("every stain is 1 pixel: nothing to blur, tiles passed through");
+        for (int shift = 0; shift <= StainField::kMaxScaleShift; ++shift) {
+            const double from = shift > 0 ? coarseFrom_[size_t(shift - 1)] : 0;
+            if (shift > 0 && (from <= 0 || from > maxDiameter)) {
+                stainSets_[size_t(shift)] = {};
+                continue;
+            }
+            StainSet& set = stainSets_[size_t(shift)];
+            set.bank = std::make_shared<StainBank>(shape_, maxDiameter / double(1 << shift), levels_);
+            // In front of the focus plane a thin lens images the aperture upside down (point-reflected).
+            set.flipped = lens_ ? flipAll(*set.bank) : std::vector<Stain>{};
+        }
+        bank_ = stainSets_[0].bank;
+        // Coarse stains land on a cell up to 2^shift px from their source and are read back
+        // bilinearly: the reach grows by 3 coarse cells.
+        reach_ = bank_->maxReach();
+        for (int shift = 1; shift <= StainField::kMaxScaleShift; ++shift)
+            if (stainSets_[size_t(shift)].bank)
+                reach_ = std::max(reach_, (stainSets_[size_t(shift)].bank->maxReach() + 3) << shift);
+        if (bank_->maxReach() == 0) {
+            std::ostringstream largest;
+            largest << std::setprecision(3) << maxDiameter;
+            ctx.note(depthDriven() ? "every depth is within the depth of field (largest stain " + largest.str() +
+                                         " px), skipped"
+                                   : "stain size " + largest.str() + " px is a single pixel, skipped");
+        }
     }
 
-    int maxReach() const override { return bank_ ? bank_->maxReach() : 0; }
+    int maxReach() const override { return reach_; }
 
     void stains(TileContext& ctx, const ImageBuffer& src, StainField& field) const override {
         const Box2i& region = field.region;
-        const Stain* constant = &bank_->stain(bank_->levelFor(size_));
+        const bool coarse = stainSets_[1].bank != nullptr;
+        if (coarse) field.scaleShift.assign(field.perPixel.size(), 0);
+        auto assign = [&](size_t i, double signedDiameter) {
+            const int level = bank_->levelFor(std::fabs(signedDiameter));
+            const double d = bank_->diameter(level);
+            int shift = 0;
+            for (int k = 1; k <= StainField::kMaxScaleShift; ++k)
+                if (stainSets_[size_t(k)].bank && d >= coarseFrom_[size_t(k - 1)]) shift = k;
+            const StainSet& set = stainSets_[size_t(shift)];
+            field.perPixel[i] = signedDiameter < 0 && !set.flipped.empty() ? &set.flipped[size_t(level)] : &set.bank->stain(level);
+            if (coarse) field.scaleShift[i] = uint8_t(shift);
+        };
         if (!depthDriven()) {
-            std::fill(field.perPixel.begin(), field.perPixel.end(), constant);
+            for (size_t i = 0; i < field.perPixel.size(); ++i) assign(i, size_);
             return;
         }
         const ImageBuffer depthBuf = depthSlot_ == 0 ? ImageBuffer() : ctx.input(size_t(depthSlot_), region);
         const ImageBuffer& depth = depthSlot_ == 0 ? src : depthBuf;
         size_t i = 0;
         for (int y = region.y0; y < region.y1; ++y)
-            for (int x = region.x0; x < region.x1; ++x, ++i) {
-                const double d = signedDiameter(depth.pixel(x, y)[depthIndex_]);
-                const int level = bank_->levelFor(std::fabs(d));
-                field.perPixel[i] = d < 0 && flippedBank_ ? &(*flippedBank_)[size_t(level)] : &bank_->stain(level);
-            }
+            for (int x = region.x0; x < region.x1; ++x, ++i) assign(i, signedDiameter(depth.pixel(x, y)[depthIndex_]));
     }
 
 private:
@@ -311,8 +346,16 @@ private:
     // Per render, set by prepare().
     double imageWidth_ = 0;
     int depthSlot_ = -1, depthIndex_ = -1;
-    std::shared_ptr<StainBank> bank_;
-    std::shared_ptr<std::vector<Stain>> flippedBank_;
+    std::array<double, StainField::kMaxScaleShift> coarseFrom_{};  // empty: always full resolution
+
+    // Stains of one resolution: the bank, and its point reflections for a camera's near field.
+    struct StainSet {
+        std::shared_ptr<StainBank> bank;
+        std::vector<Stain> flipped;
+    };
+    std::array<StainSet, StainField::kMaxScaleShift + 1> stainSets_;
+    std::shared_ptr<StainBank> bank_;  // stainSets_[0].bank: levels and full-resolution stains
+    int reach_ = 0;
 };
 
 }  // namespace
@@ -331,7 +374,12 @@ NodeType defocusNodeType() {
              {"depth_units", ParamKind::Enum, "m", "units of depth and focus_distance", false, {"m", "cm", "mm", "in", "ft"}},
              {"max_size", ParamKind::Number, "frame's largest", "largest stain diameter; larger ones are clamped"},
              {"levels", ParamKind::Integer, "256", "number of precomputed stains over [0, max_size]"}};
-    for (ParamSpec& spec : ScatterOp::scatterParamSpecs()) params.push_back(std::move(spec));
+    for (ParamSpec& spec : ScatterOp::scatterParamSpecs(
+             true,
+             "exact: span scatter (default); reference: brute-force splat; multires: stains >= 32 px at 1/2, "
+             ">= 96 px at 1/4 resolution; preview: 32 levels, stains >= 8 px at 1/2, >= 24 px at 1/4",
+             {"exact", "reference", "multires", "preview"}))
+        params.push_back(std::move(spec));
     return {"Defocus",
             "Photographic depth-of-field blur: every pixel scatters through an aperture stain. On film-space "
             "input every weighted channel (incl. film.L) is scattered; on ordinary input the result is divided "

@@ -51,9 +51,11 @@ ColorChannels ColorChannels::of(const ImageInfo& info) {
         channels.color = {rgb.r, rgb.g, rgb.b};
     } else {
         // A greyscale file (one luminance channel, maybe with alpha) still needs its transfer
-        // curve decoded, or 8-bit grey PNGs would enter the graph display-encoded.
+        // curve decoded, or 8-bit grey PNGs would enter the graph display-encoded. Depth (Z) and
+        // film-space weights are data, never grey: as for ImageInfo::rgb().
+        auto isData = [](const std::string& name) { return name == "Z" || name.rfind("film.", 0) == 0; };
         for (int c = 0; c < int(info.channels.size()); ++c)
-            if (c != channels.alpha) {
+            if (c != channels.alpha && !isData(info.channels[size_t(c)])) {
                 channels.color = {c};
                 break;
             }
@@ -87,11 +89,13 @@ void ColorTransform::apply(ImageBuffer& pixels, const ColorChannels& channels) c
         const size_t count = std::min(batchPixels, total - first);
         float* base = pixels.data() + first * stride;
         for (size_t i = 0; i < count; ++i)
-            for (size_t k = 0; k < 3; ++k) rgb[i * 3 + k] = base[i * stride + size_t(color[k % color.size()])];
+            for (size_t k = 0; k < 3; ++k)
+                rgb[i * 3 + k] = base[i * stride + size_t(color[k % color.size()])];
         OCIO::PackedImageDesc desc(rgb, long(count), 1, 3);
         cpu_->apply(desc);
         for (size_t i = 0; i < count; ++i)
-            for (size_t k = 0; k < color.size(); ++k) base[i * stride + size_t(color[k])] = rgb[i * 3 + k];
+            for (size_t k = 0; k < color.size(); ++k)
+                base[i * stride + size_t(color[k])] = rgb[i * 3 + k];
     }
 }
 

@@ -36,7 +36,8 @@ std::string autoColorSpace(const OCIO::Config& config, bool floatPixels);
 void requireColorSpace(const OCIO::Config& config, const std::string& name);
 
 // Which channels hold colour: R, G, B (ImageInfo::rgb()), or the single grey channel of an image
-// with fewer than three channels; empty when there is none. Alpha is "A" when present.
+// with fewer than three channels (never Z or film.*, which are data); empty when there is none.
+// Alpha is "A" when present.
 struct ColorChannels {
     std::vector<int> color;
     int alpha = -1;

@@ -95,10 +95,12 @@ public:
             double longest = 0;
             for (size_t i = 0; i < vectors.pixelCount(); ++i) {
                 const float* px = vectors.data() + i * size_t(vectors.channels());
-                longest = std::max(longest, std::hypot(double(px[uIndex_]), double(px[vIndex_])));
+                const double speed = std::hypot(double(px[uIndex_]), double(px[vIndex_]));
+                if (std::isfinite(speed)) longest = std::max(longest, speed);  // broken vectors: no motion
             }
             const double extent = longest * std::max(std::fabs(shutter_.open), std::fabs(shutter_.close));
-            reach_ = int(std::min(std::ceil(extent) + 1, kernels::kMaxStainDiameter));
+            // A path shorter than a pixel leaves its pixel untouched: if all are, nothing moves.
+            if (longest * shutter_.duration() >= 1) reach_ = int(std::min(std::ceil(extent) + 1, kernels::kMaxStainDiameter));
         }
         if (reach_ == 0) ctx.note("every path is shorter than a pixel: nothing moves, skipped");
     }

@@ -4,6 +4,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <filesystem>
 #include <memory>
 #include <new>
 #include <optional>
@@ -48,7 +49,8 @@ public:
         std::unique_ptr<OIIO::ImageInput> file = open();
         const OIIO::ImageSpec& spec = file->spec();
         const ImageInfo now = describe(spec);
-        if (now.dataWindow != ctx.outputInfo().dataWindow || now.channels != ctx.outputInfo().channels)
+        const ImageInfo& promised = ctx.outputInfo();
+        if (now.dataWindow != promised.dataWindow || now.channels != promised.channels)
             fail("'" + path_ + "' changed on disk while the render was being set up");
 
         ImageBuffer pixels = allocate(now);
@@ -80,7 +82,14 @@ private:
         OIIO::ImageSpec config;
         config.attribute("oiio:UnassociatedAlpha", 1);
         std::unique_ptr<OIIO::ImageInput> file = OIIO::ImageInput::open(path_, &config);
-        if (!file) fail(cannotRead(OIIO::geterror()));
+        if (!file) {
+            // OIIO says "could not open" or "no format reader" for both; say which.
+            const std::string why = OIIO::geterror();
+            std::error_code ec;
+            if (std::filesystem::is_directory(path_, ec)) fail(cannotRead("it is a directory, not an image file"));
+            if (!std::filesystem::exists(path_, ec)) fail(cannotRead("no such file"));
+            fail(cannotRead(why));
+        }
         const OIIO::ImageSpec& spec = file->spec();
         if (spec.deep) fail(cannotRead("deep images are not supported"));
         if (spec.depth > 1) fail(cannotRead("volume images are not supported"));
@@ -118,8 +127,8 @@ private:
         try {
             return ImageBuffer(info.dataWindow, int(info.channels.size()));
         } catch (const std::bad_alloc&) {
-            fail(cannotRead("not enough memory for " + std::to_string(info.dataWindow.width()) + " x " +
-                            std::to_string(info.dataWindow.height()) + " pixels of " +
+            fail(cannotRead("not enough memory for " + std::to_string(info.dataWindow.width()) +
+                            " x " + std::to_string(info.dataWindow.height()) + " pixels of " +
                             std::to_string(info.channels.size()) + " channels"));
         }
     }

@@ -3,6 +3,7 @@
 #include "nodes/film_space.h"
 #include "nodes/kernels/exact_accumulator.h"
 #include "nodes/kernels/reference_splat.h"
+#include "nodes/non_finite.h"
 
 #include <algorithm>
 #include <cfloat>
@@ -26,14 +27,6 @@ const Stain& identityStain() {
 
 namespace {
 
-// The accumulator needs finite values; film space is already sanitised by ToFilmSpace, ordinary
-// images are sanitised here the same way: NaN contributes nothing, +-Inf the largest float.
-float finiteValue(float v) {
-    if (std::isnan(v)) return 0.f;
-    if (std::isinf(v)) return std::copysign(FLT_MAX, v);
-    return v;
-}
-
 // One accumulator per thread, reset per tile: its band buffers (~0.7 MB each for a 128-px tile)
 // would otherwise be allocated and page-faulted in for every tile.
 ExactAccumulator& threadAccumulator(const Box2i& tile, int channels) {
@@ -45,16 +38,17 @@ ExactAccumulator& threadAccumulator(const Box2i& tile, int channels) {
 
 }  // namespace
 
-ScatterOp::ScatterOp(const NodeDecl& decl, OrdinaryInput ordinary) : Node(decl), ordinary_(ordinary) {
+ScatterOp::ScatterOp(const NodeDecl& decl, OrdinaryInput ordinary, std::vector<std::string> qualities)
+    : Node(decl), ordinary_(ordinary) {
     NodeParams p(decl);
     energy_ = p.choice("stain", {"binary", "energy"}, "binary") == "energy";
-    reference_ = p.choice("quality", {"exact", "reference"}, "exact") == "reference";
+    quality_ = p.choice("quality", qualities, "exact");
+    reference_ = quality_ == "reference";
 }
 
-std::vector<ParamSpec> ScatterOp::scatterParamSpecs(bool withStainMode) {
-    std::vector<ParamSpec> specs{{"quality", ParamKind::Enum, "exact",
-                                  "exact: span scatter; reference: brute-force splat (test oracle)", false,
-                                  {"exact", "reference"}}};
+std::vector<ParamSpec> ScatterOp::scatterParamSpecs(bool withStainMode, const std::string& qualityDoc,
+                                                    std::vector<std::string> qualities) {
+    std::vector<ParamSpec> specs{{"quality", ParamKind::Enum, "exact", qualityDoc, false, std::move(qualities)}};
     if (withStainMode)
         specs.push_back({"stain", ParamKind::Enum, "binary",
                          "binary: every covered pixel gets the full value (the paper); energy: value / stain area "
@@ -79,65 +73,144 @@ void ScatterOp::resolveChannels(const ImageInfo& input, const std::vector<std::s
 
 Box2i ScatterOp::inputRegion(size_t, const Box2i& tile) const { return tile.padded(maxReach()); }
 
-void ScatterOp::compute(TileContext& ctx) const {
-    const int reach = maxReach();
-    if (reach == 0) return ctx.forwardInput(0);
-    const Box2i& tile = ctx.tile();
-    StainField field;
-    field.region = intersect(tile.padded(reach), ctx.inputInfo(0).dataWindow);
-    const ImageBuffer src = ctx.input(0, field.region);
-    field.perPixel.assign(size_t(field.region.area()), &identityStain());
-    stains(ctx, src, field);
-    // Simulate only what is called for: if every stain reaching this tile is the source pixel
-    // itself, the tile is its input, bit for bit.
-    if (std::all_of(field.perPixel.begin(), field.perPixel.end(), [](const Stain* s) { return isIdentity(*s); }))
-        return ctx.forwardInput(0);
+// Channel layout of the accumulators: the scattered channels, then the coverage weight when the
+// result is normalised.
+struct ScatterOp::Layout {
+    size_t scattered = 0;
+    int accumulated = 0;
+    bool normalise = false;
+};
 
-    const bool normalise = !filmSpace_ && ordinary_ == OrdinaryInput::Normalise;
-    const size_t nscatter = scattered_.size();
-    const int nacc = int(nscatter) + (normalise ? 1 : 0);
-    std::vector<float> values(static_cast<size_t>(nacc));
-    // Energy mode spreads a pixel's light over its stain instead of repeating it everywhere.
+std::vector<float> ScatterOp::accumulate(const StainField& field, const ImageBuffer& src, const Box2i& box, int shift,
+                                         const Layout& layout) const {
+    std::vector<float> values(static_cast<size_t>(layout.accumulated));
+    // Energy mode spreads a pixel's light over its stain instead of repeating it everywhere; a
+    // coarse cell stands for 4^shift pixels.
     auto sourceValues = [&](const float* px, const Stain& stain) {
-        const float share = energy_ ? float(1.0 / stain.weightSum) : 1.0f;
-        for (size_t k = 0; k < nscatter; ++k) values[k] = finiteValue(px[scattered_[k]]) * share;
-        if (normalise) values[nscatter] = share;
+        const float share = energy_ ? float(1.0 / (stain.weightSum * double(1 << (2 * shift)))) : 1.0f;
+        NonFiniteSanitiser sanitiser;  // counted once per pixel in compute(), not per tile it reaches
+        for (size_t k = 0; k < layout.scattered; ++k) values[k] = sanitiser.finite(px[scattered_[k]]) * share;
+        if (layout.normalise) values[layout.scattered] = share;
     };
     auto forEachSource = [&](auto splat) {
         size_t i = 0;
         for (int y = field.region.y0; y < field.region.y1; ++y)
             for (int x = field.region.x0; x < field.region.x1; ++x, ++i) {
                 const Stain& stain = *field.perPixel[i];
-                if (stain.spans.empty()) continue;
+                if (stain.spans.empty() || (field.scaleShift.empty() ? 0 : field.scaleShift[i]) != shift) continue;
                 sourceValues(src.pixel(x, y), stain);
-                splat(x, y, stain);
+                splat(x >> shift, y >> shift, stain);  // arithmetic shift: floor, negative coordinates too
             }
     };
-
-    std::vector<float> sums(size_t(tile.area()) * size_t(nacc));
+    const size_t nacc = size_t(layout.accumulated);
+    std::vector<float> sums(size_t(box.area()) * nacc);
     if (!reference_) {
-        ExactAccumulator& acc = threadAccumulator(tile, nacc);
+        ExactAccumulator& acc = threadAccumulator(box, layout.accumulated);
         forEachSource([&](int x, int y, const Stain& s) { acc.splat(x, y, s, values.data()); });
-        acc.resolve(sums.data(), size_t(nacc), size_t(nacc) * size_t(tile.width()));
+        acc.resolve(sums.data(), nacc, nacc * size_t(box.width()));
     } else {
         std::vector<double> acc(sums.size(), 0.0);
-        forEachSource([&](int x, int y, const Stain& s) { kernels::referenceSplat(acc.data(), tile, nacc, x, y, s, values.data()); });
+        forEachSource([&](int x, int y, const Stain& s) {
+            kernels::referenceSplat(acc.data(), box, layout.accumulated, x, y, s, values.data());
+        });
         for (size_t k = 0; k < acc.size(); ++k) sums[k] = float(std::clamp(acc[k], -double(FLT_MAX), double(FLT_MAX)));
+    }
+    return sums;
+}
+
+namespace {
+
+// The coarse cells (of 2^shift pixels) that bilinear upsampling of `tile` reads.
+Box2i coarseBox(const Box2i& tile, int shift) {
+    const int s = 1 << shift;
+    auto floorDiv = [s](int v) { return v >= 0 ? v / s : -((-v + s - 1) / s); };
+    return {floorDiv(tile.x0) - 1, floorDiv(tile.y0) - 1, floorDiv(tile.x1 - 1) + 2, floorDiv(tile.y1 - 1) + 2};
+}
+
+// Adds the bilinear upsampling of coarse sums (over `coarse`, cells of 2^shift pixels, centres at
+// (c + 0.5) * 2^shift) to the full-resolution sums of `tile`.
+void addUpsampled(std::vector<float>& sums, const Box2i& tile, const std::vector<float>& coarseSums,
+                  const Box2i& coarse, int shift, size_t nacc) {
+    const double s = double(1 << shift);
+    auto cellAndFraction = [s](int x, int& cell, float& f) {
+        const double u = (x + 0.5) / s - 0.5;
+        cell = int(std::floor(u));
+        f = float(u - cell);
+    };
+    for (int y = tile.y0; y < tile.y1; ++y) {
+        int cy;
+        float fy;
+        cellAndFraction(y, cy, fy);
+        for (int x = tile.x0; x < tile.x1; ++x) {
+            int cx;
+            float fx;
+            cellAndFraction(x, cx, fx);
+            const size_t row0 = size_t(cy - coarse.y0) * size_t(coarse.width()), row1 = row0 + size_t(coarse.width());
+            const size_t c0 = size_t(cx - coarse.x0), c1 = c0 + 1;
+            const float* a = coarseSums.data() + (row0 + c0) * nacc;
+            const float* b = coarseSums.data() + (row0 + c1) * nacc;
+            const float* c = coarseSums.data() + (row1 + c0) * nacc;
+            const float* d = coarseSums.data() + (row1 + c1) * nacc;
+            float* out = sums.data() + (size_t(y - tile.y0) * size_t(tile.width()) + size_t(x - tile.x0)) * nacc;
+            for (size_t k = 0; k < nacc; ++k)
+                out[k] += (1 - fy) * ((1 - fx) * a[k] + fx * b[k]) + fy * ((1 - fx) * c[k] + fx * d[k]);
+        }
+    }
+}
+
+}  // namespace
+
+void ScatterOp::compute(TileContext& ctx) const {
+    const int reach = maxReach();
+    const Box2i& tile = ctx.tile();
+    StainField field;
+    field.region = intersect(tile.padded(reach), ctx.inputInfo(0).dataWindow);
+    const ImageBuffer src = ctx.input(0, field.region);
+    // The accumulator needs finite values. Film space is sanitised already (ToFilmSpace); here the
+    // same policy holds for ordinary images, counted for the tile's own pixels. A tile holding
+    // such values is never passed through, so the result cannot depend on the tiling.
+    NonFiniteSanitiser sanitiser;
+    for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x)
+            for (int c : scattered_) sanitiser.finite(src.pixel(x, y)[c]);
+    sanitiser.report(ctx);
+    const bool clean = sanitiser.replaced() == 0;
+    if (reach == 0 && clean) return ctx.forwardInput(0);
+    field.perPixel.assign(size_t(field.region.area()), &identityStain());
+    if (reach > 0) stains(ctx, src, field);
+    // Simulate only what is called for: if every stain reaching this tile is the source pixel
+    // itself, the tile is its input, bit for bit.
+    const bool allFull = std::all_of(field.scaleShift.begin(), field.scaleShift.end(), [](uint8_t k) { return k == 0; });
+    if (clean && allFull &&
+        std::all_of(field.perPixel.begin(), field.perPixel.end(), [](const Stain* s) { return isIdentity(*s); }))
+        return ctx.forwardInput(0);
+
+    Layout layout;
+    layout.normalise = !filmSpace_ && ordinary_ == OrdinaryInput::Normalise;
+    layout.scattered = scattered_.size();
+    layout.accumulated = int(layout.scattered) + (layout.normalise ? 1 : 0);
+    const size_t nacc = size_t(layout.accumulated);
+
+    std::vector<float> sums = accumulate(field, src, tile, 0, layout);
+    for (int shift = 1; shift <= StainField::kMaxScaleShift && !allFull; ++shift) {
+        if (std::find(field.scaleShift.begin(), field.scaleShift.end(), uint8_t(shift)) == field.scaleShift.end()) continue;
+        const Box2i coarse = coarseBox(tile, shift);
+        addUpsampled(sums, tile, accumulate(field, src, coarse, shift, layout), coarse, shift, nacc);
     }
 
     ImageBuffer& out = ctx.output();
     const int nsrc = src.channels();
     for (int y = tile.y0; y < tile.y1; ++y)
         for (int x = tile.x0; x < tile.x1; ++x) {
-            const float* sum = sums.data() + (size_t(y - tile.y0) * size_t(tile.width()) + size_t(x - tile.x0)) * size_t(nacc);
+            const float* sum = sums.data() + (size_t(y - tile.y0) * size_t(tile.width()) + size_t(x - tile.x0)) * nacc;
             const float* in = src.pixel(x, y);
             float* o = out.pixel(x, y);
             std::copy(in, in + nsrc, o);  // channels not scattered (Z...) pass through
             // Ordinary images are divided by the coverage that arrived, so flat stays flat at the
             // borders too; a pixel no stain covers (an aperture missing its centre) is 0.
-            const float coverage = normalise ? sum[nscatter] : 1.0f;
-            for (size_t k = 0; k < nscatter; ++k)
-                o[scattered_[k]] = normalise ? (coverage > 0 ? sum[k] / coverage : 0.0f) : sum[k];
+            const float coverage = layout.normalise ? sum[layout.scattered] : 1.0f;
+            for (size_t k = 0; k < layout.scattered; ++k)
+                o[scattered_[k]] = layout.normalise ? (coverage > 0 ? sum[k] / coverage : 0.0f) : sum[k];
         }
 }
 

@@ -9,6 +9,7 @@
 
 #include "nodes/kernels/stain.h"
 
+#include <cstdint>
 #include <deque>
 #include <string>
 #include <vector>
@@ -17,9 +18,17 @@ namespace filmcomp::nodes {
 
 // The stain of every source pixel of a region (row-major), and storage for stains an op makes
 // just for this tile (e.g. one motion path per distinct vector).
+//
+// An op may scatter a source at reduced resolution (the paper's "multi-resolution techniques"
+// for large defocus): with scaleShift k > 0 its stain is given in pixels of a 2^k-times coarser
+// grid, the source lands in the coarse cell (x >> k, y >> k), and the coarse sums are upsampled
+// bilinearly and added. Coarse cells are global, so results stay independent of tiling.
 struct StainField {
+    static constexpr int kMaxScaleShift = 2;
+
     Box2i region;
     std::vector<const kernels::Stain*> perPixel;
+    std::vector<uint8_t> scaleShift;  // per source pixel; empty = all full resolution
     std::deque<kernels::Stain> owned;
 
     const kernels::Stain& keep(kernels::Stain s) { return owned.emplace_back(std::move(s)); }
@@ -36,16 +45,24 @@ enum class OrdinaryInput {
 
 class ScatterOp : public Node {
 public:
-    explicit ScatterOp(const NodeDecl& decl, OrdinaryInput ordinary);
+    // `qualities`: the accepted values of the `quality` parameter, "exact" (the default) and
+    // "reference" (brute-force splat) first; ops interpret any further ones in stains().
+    ScatterOp(const NodeDecl& decl, OrdinaryInput ordinary,
+              std::vector<std::string> qualities = {"exact", "reference"});
 
     Box2i inputRegion(size_t slot, const Box2i& tile) const override;
     void compute(TileContext& ctx) const final;
 
     // Common parameters, to append to an op's NodeType parameter list: `quality: exact |
     // reference`, and `stain: binary | energy` for ops that move light rather than add it.
-    static std::vector<ParamSpec> scatterParamSpecs(bool withStainMode = true);
+    static std::vector<ParamSpec> scatterParamSpecs(bool withStainMode = true,
+                                                    const std::string& qualityDoc =
+                                                        "exact: span scatter; reference: brute-force splat (test oracle)",
+                                                    std::vector<std::string> qualities = {"exact", "reference"});
 
 protected:
+    const std::string& quality() const { return quality_; }
+
     // Called by the op's prepare(): decides which channels are scattered (every channel of a
     // film-space image that ToFilmSpace weighted; on ordinary images every channel but
     // `keepChannels`, which pass through like Z).
@@ -56,8 +73,15 @@ protected:
     virtual void stains(TileContext& ctx, const ImageBuffer& src, StainField& field) const = 0;
 
 private:
+    struct Layout;
+    // Scatters the sources of `field` whose scale shift is `shift` into `box` (a box of that
+    // resolution's grid) and returns the sums, nacc floats per pixel.
+    std::vector<float> accumulate(const StainField& field, const ImageBuffer& src, const Box2i& box, int shift,
+                                  const Layout& layout) const;
+
     OrdinaryInput ordinary_;
     bool energy_ = false;
+    std::string quality_;
     bool reference_ = false;
     // Per render, from resolveChannels().
     std::vector<int> scattered_;

@@ -1,6 +1,7 @@
 #include "nodes/to_film_space.h"
 
 #include "nodes/film_space.h"
+#include "nodes/non_finite.h"
 #include "nodes/kernels/film_curve.h"
 #include "nodes/pointwise.h"
 
@@ -37,13 +38,6 @@ FilmCurve curveParam(const NodeParams& p) {
     }
 }
 
-// Inputs are sanitised here, at the door of film space, so every op downstream sees finite
-// values: NaN becomes 0, +-Inf the largest float (then limited like any other highlight).
-float finite(float v) {
-    if (std::isnan(v)) return 0.f;
-    if (std::isinf(v)) return std::copysign(FLT_MAX, v);
-    return v;
-}
 
 class ToFilmSpace final : public Node {
 public:
@@ -80,22 +74,26 @@ public:
         const int nin = int(in.channels.size());
         const ImageBuffer src = ctx.input(0, ctx.tile());
         ImageBuffer& out = ctx.output();
+        // Inputs are sanitised here, at the door of film space, so every op downstream sees finite
+        // values (Inf is then limited like any other highlight).
+        NonFiniteSanitiser sanitiser;
         for (size_t i = 0; i < out.pixelCount(); ++i) {
             const float* s = src.data() + i * size_t(nin);
             float* d = out.data() + i * size_t(nin + 1);
             for (int c = 0; c < nin; ++c) d[c] = s[c];  // Z and other channels pass through
             double colour[3], film[3];
-            for (int k = 0; k < 3; ++k) colour[k] = finite(s[rgbIndex[k]]);
+            for (int k = 0; k < 3; ++k) colour[k] = sanitiser.finite(s[rgbIndex[k]]);
             // The weight is never negative: a negative luminance (e.g. out-of-gamut ACEScg) would
             // make a pixel subtract light from its neighbours.
             double weight = std::max(0.0, weights_[0] * colour[0] + weights_[1] * colour[1] + weights_[2] * colour[2]);
-            const double a = alpha >= 0 ? finite(s[alpha]) : 0.0;
+            const double a = alpha >= 0 ? sanitiser.finite(s[alpha]) : 0.0;
             limitBrightness(colour, weight);
             for (int k = 0; k < 3; ++k) film[k] = weight * curve_.apply(colour[k]);
             for (int k = 0; k < 3; ++k) d[rgbIndex[k]] = float(film[k]);
             if (alpha >= 0) d[alpha] = float(weight * a);
             d[nin] = float(weight);
         }
+        sanitiser.report(ctx);
     }
 
 private:

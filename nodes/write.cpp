@@ -110,8 +110,11 @@ ImageBuffer selectPixels(const ImageBuffer& image, const std::vector<int>& chann
     for (int y = overlap.y0; y < overlap.y1; ++y) {
         const float* from = image.pixel(overlap.x0, y);
         float* to = selected.pixel(overlap.x0, y);
-        for (int x = overlap.x0; x < overlap.x1; ++x, from += image.channels(), to += channels.size())
+        for (int x = overlap.x0; x < overlap.x1; ++x) {
             for (size_t c = 0; c < channels.size(); ++c) to[c] = from[channels[c]];
+            from += image.channels();
+            to += channels.size();
+        }
     }
     return selected;
 }
@@ -165,13 +168,15 @@ class WriteNode final : public Node {
 public:
     explicit WriteNode(const NodeDecl& decl) : WriteNode(decl, NodeParams(decl)) {}
 
-    ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override { return *inputs[0]; }
+    ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override {
+        return *inputs[0];
+    }
     void compute(TileContext& ctx) const override { ctx.forwardInput(0); }
     bool isOutput() const override { return true; }
 
     void writeOutput(const ImageBuffer& image, const ImageInfo& info) const override {
         const FileLayout layout = fileLayout(image, info);
-        const ImageBuffer pixels = filePixels(image, layout);
+        const ImageBuffer pixels = filePixels(image, layout, info);
         try {
             if (!path_.parent_path().empty()) fs::create_directories(path_.parent_path());
             TemporaryFile temporary(path_);
@@ -198,10 +203,7 @@ private:
           bits_(bitsParam(params)),
           compression_(params.choice("compression", kExrCompressions, "zip")),
           quality_(params.integer("quality", 95)),
-          colorSpace_(colorSpaceParam(params)),
-          toFile_(atParam(params, "colorspace", [&] {
-              return ColorTransform(workingColorSpace(*ocioConfig()), colorSpace_);
-          })) {
+          colorSpace_(colorSpaceParam(params)) {
         if (params.has("compression") && format_.kind != FileFormat::Kind::Exr)
             params.fail("compression", "compression applies to EXR files only; " + format_.name +
                                            " files use their format's lossless default");
@@ -223,10 +225,13 @@ private:
     }
 
     std::string colorSpaceParam(const NodeParams& params) const {
-        const std::string name = params.string("colorspace", "auto");
-        if (name != "auto") return name;
-        return atParam(params, "colorspace",
-                       [&] { return autoColorSpace(*ocioConfig(), isFloat(bits_)); });
+        return atParam(params, "colorspace", [&] {
+            const OCIO::Config& config = *ocioConfig();
+            std::string name = params.string("colorspace", "auto");
+            if (name == "auto") name = autoColorSpace(config, isFloat(bits_));
+            requireColorSpace(config, name);
+            return name;
+        });
     }
 
     FileLayout fileLayout(const ImageBuffer& image, const ImageInfo& info) const {
@@ -236,8 +241,8 @@ private:
             fail(cannotWrite("the image is empty (data window " + describe(image.box()) + ")"));
         if (format_.maxSide > 0 &&
             std::max(layout.region.width(), layout.region.height()) > format_.maxSide)
-            fail(cannotWrite(format_.name + " images are at most " + std::to_string(format_.maxSide) +
-                             " pixels wide and high"));
+            fail(cannotWrite(format_.name + " images are at most " +
+                             std::to_string(format_.maxSide) + " pixels wide and high"));
         if (format_.anyChannels) {
             for (size_t c = 0; c < info.channels.size(); ++c) layout.sources.push_back(int(c));
             layout.names = info.channels;
@@ -258,9 +263,21 @@ private:
         return layout;
     }
 
+    // Pixels are in the working space unless a node tagged them otherwise (Read of a data file,
+    // ColorSpace): then writing ColorSpace(to: sRGB) to an sRGB PNG does not encode twice.
+    std::string inputColorSpace(const ImageInfo& info) const {
+        const auto tag = info.metadata.find("oiio:ColorSpace");
+        if (tag == info.metadata.end()) return workingColorSpace(*ocioConfig());
+        if (!ocioConfig()->getColorSpace(tag->second.c_str()))
+            fail(cannotWrite("the input is tagged oiio:ColorSpace '" + tag->second +
+                             "', a colour space the OpenColorIO config does not know"));
+        return tag->second;
+    }
+
     // The file's channels over the file's region, in the file's colour space, with alpha as the
     // format stores it.
-    ImageBuffer filePixels(const ImageBuffer& image, const FileLayout& layout) const {
+    ImageBuffer filePixels(const ImageBuffer& image, const FileLayout& layout,
+                           const ImageInfo& info) const {
         ImageBuffer pixels = selectPixels(image, layout.sources, layout.region);
         ImageInfo described;
         described.channels = layout.names;
@@ -268,7 +285,7 @@ private:
         // Transfer curves apply to colour before it is multiplied by alpha, so unpremultiply in
         // linear light first: the reverse of what Read does.
         if (format_.unassociatedAlpha) unpremultiply(pixels, colour);
-        toFile_.apply(pixels, colour);
+        ColorTransform(inputColorSpace(info), colorSpace_).apply(pixels, colour);
         return pixels;
     }
 
@@ -304,7 +321,8 @@ private:
                 written = out->write_image(OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels).data());
                 break;
             case Bits::U16:
-                written = out->write_image(OIIO::TypeDesc::UINT16, quantise<uint16_t>(pixels).data());
+                written =
+                    out->write_image(OIIO::TypeDesc::UINT16, quantise<uint16_t>(pixels).data());
                 break;
             case Bits::Half:
             case Bits::Float:  // OIIO rounds float to half to nearest
@@ -335,7 +353,6 @@ private:
     std::string compression_;
     int quality_;
     std::string colorSpace_;  // the file's: resolved from "auto" by bits_
-    ColorTransform toFile_;   // working space -> colorSpace_
 };
 
 }  // namespace
@@ -362,7 +379,8 @@ NodeType writeNodeType() {
          kExrCompressions},
         {"colorspace", ParamKind::String, "auto",
          "colour space of the file: auto = linear for half/float files, sRGB for 8/16-bit ones; "
-         "or any OCIO colour space name",
+         "or any OCIO colour space name. Pixels are converted from the colour space their "
+         "oiio:ColorSpace metadata names (set by Read and ColorSpace), else the working space",
          false, {}},
         {"quality", ParamKind::Integer, "95", "JPEG quality, 1 to 100 (JPEG only)", false, {}},
     };

@@ -15,7 +15,6 @@ rewritten when it exists and is newer than this script (pass --force to rewrite 
 """
 
 import argparse
-import math
 import os
 import sys
 
@@ -139,11 +138,11 @@ def make_plate(width, height, ss=2):
     # ---- Skyline backdrop at 44-58 m: towers with small lit windows --------------------------
     x = 0
     while x < W:
-        bw = int(rng.uniform(40, 130) * ss)
+        bw = int(rng.uniform(40, 130) * W / 1280)
         bz = float(rng.uniform(44, 58))
-        top_m = float(rng.uniform(8, 50)) * (1.5 if rng.random() < 0.15 else 1.0)
+        top_m = float(rng.uniform(8, 42)) * (1.5 if rng.random() < 0.12 else 1.0)
         _, top_row = P.project(0, top_m, bz)
-        top_row = int(max(top_row, 0.08 * H))
+        top_row = int(max(top_row, 0))
         x1 = min(x + bw, W)
         base = np.array([0.012, 0.013, 0.019]) * rng.uniform(0.6, 1.5)
         sub = (slice(top_row, H), slice(x, x1))
@@ -169,7 +168,7 @@ def make_plate(width, height, ss=2):
         if top_m > 35:
             lx = (x + bw / 2 - P.cx) * bz / P.f
             P.disc(lx, top_m + 0.5, bz - 0.5, 0.2, (30.0, 1.2, 0.6))
-        x += bw - int(rng.uniform(0, 12) * ss)
+        x += bw - int(rng.uniform(0, 12) * W / 1280)
     # a few distant bright lights scattered across the skyline (floodlit roofs, beacons)
     for _ in range(14):
         lz = float(rng.uniform(45, 57))

@@ -5,6 +5,10 @@
 #   defocus_camera.png  examples/defocus_camera.yaml: thin-lens camera, energy stains
 #   constant.png        examples/constant.yaml: one stain size everywhere (the paper's Figure 8)
 #   bokeh_zoom.png      a 3x close-up of the skyline bokeh in defocus_after (hexagonal stains)
+#   motion_blur.png     examples/motion_blur.yaml: a camera pan in film space
+#   flare.png           examples/flare.yaml: six-ray star filter on the bright lights
+#   chain.png           examples/chain.yaml: a CG element merged over the plate, then Flare,
+#                       Defocus and MotionBlur in one film space
 # 640 px wide sRGB PNGs; needs a built filmcomp (scripts/build.sh) and oiiotool.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -16,7 +20,7 @@ mkdir -p "$out"
 # oiiotool converts with filmcomp's own colour config, so both agree on "linear" and "sRGB".
 export OCIO="$root/nodes/ocio/config.ocio"
 
-for scene in defocus defocus_camera constant; do
+for scene in defocus defocus_camera constant motion_blur flare chain; do
   "$bin" render "$root/examples/$scene.yaml" --quiet
 done
 
@@ -28,10 +32,13 @@ to_png "$root/examples/plate.exr" "$out/plate_before.png"
 to_png "$root/examples/out/defocus.exr" "$out/defocus_after.png"
 to_png "$root/examples/out/defocus_camera.exr" "$out/defocus_camera.png"
 to_png "$root/examples/out/constant.exr" "$out/constant.png"
+for scene in motion_blur flare chain; do
+  to_png "$root/examples/out/$scene.exr" "$out/$scene.png"
+done
 # 213x120 px of the skyline, blown up 3x without smoothing so the stain edges stay visible.
 oiiotool "$root/examples/out/defocus.exr" --ch R,G,B --cut 213x120+590+85 \
   --resize:filter=box 639x360 --colorconvert linear sRGB -d uint8 -o "$out/bokeh_zoom.png"
 
-for f in plate_before defocus_after defocus_camera constant bokeh_zoom; do
+for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain; do
   printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"
 done

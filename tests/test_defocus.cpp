@@ -314,3 +314,31 @@ TEST(FilmSpace, FromFilmSpaceNeedsFilmInput) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Defocus, SceneCameraWithEverythingInFocusSkipsAndSaysSo) {
+    TempDir dir;
+    const std::string plate = dir.file("focus.exr");
+    writeExr(plate, 64, 64, {"R", "G", "B", "Z"}, [](int x, int, int c) { return c == 3 ? 3.f + 0.001f * float(x) : 0.5f; });
+    Scene s = sceneFromText("filmcomp: 1\nsettings: {camera: {focal_length_mm: 35, fstop: 8, focus_distance: 3, sensor_width_mm: 36}}\n"
+                            "nodes:\n  - {id: plate, type: Read, file: " + plate + "}\n"
+                            "  - {id: blur, type: Defocus, in: plate, camera: scene}\n");
+    RenderOptions o;
+    o.settings.camera = s.settings.camera;
+    Engine engine(s.graph, o);
+    EXPECT_TRUE(sameBits(engine.render("blur"), renderNode(s, "plate")));
+    const NodeStats& st = engine.stats().nodes.at("blur");
+    EXPECT_EQ(st.skippedTiles, st.tiles);
+    ASSERT_EQ(st.notes.size(), 1u);
+    EXPECT_THAT(st.notes[0], ::testing::HasSubstr("within the depth of field"));
+}
+
+TEST(Defocus, SceneCameraIsRequiredForCameraScene) {
+    Scene s = sceneFromText("filmcomp: 1\nnodes:\n  - {id: c, type: Constant, size: [8, 8]}\n"
+                            "  - {id: z, type: Shuffle, in: c, channels: {R: R, G: G, B: B, Z: 1}}\n"
+                            "  - {id: blur, type: Defocus, in: z, camera: scene}\n");
+    EXPECT_THROW(renderNode(s, "blur"), Error);
+}
+
+}  // namespace

@@ -4,6 +4,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -359,6 +360,21 @@ TEST(Read, ExplicitColourSpaceConverts) {
     EXPECT_NEAR(back.data()[0], 0.1812f, 1e-4);
     EXPECT_NEAR(back.data()[1], 1.0f, 1e-5);
     EXPECT_EQ(back.data()[3], 0.25f);  // alpha is never converted (and EXR alpha is associated)
+}
+
+TEST(Write, ConvertsFromTheColourSpaceItsInputIsTaggedWith) {
+    TempDir dir;
+    writeFile(dir.file("colours.exr"), knownColours());
+    // Already sRGB-encoded by ColorSpace: the sRGB PNG must get the same codes, not encode twice.
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("colours.exr")}});
+    g.add("encoded", "ColorSpace", {{"in", "plate"}, {"from", "linear"}, {"to", "sRGB"}});
+    g.add("out", "Write", {{"in", "encoded"}, {"file", dir.file("out.png")}});
+    Engine(g.build()).renderOutputs();
+
+    const FileImage out = readFile(dir.file("out.png"), OIIO::TypeDesc::UINT8);
+    for (int x = 0; x < out.spec.width; ++x)
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(out.at(x, 0, c), expectedCode(kSrgb8, x, c)) << x << "," << c;
 }
 
 TEST(Write, SceneFileParametersAndRelativePaths) {

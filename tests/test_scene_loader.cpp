@@ -111,6 +111,16 @@ TEST(SceneLoader, OverrideReplacesParameter) {
     EXPECT_EQ(v->asInt(), 7);
 }
 
+TEST(SceneLoader, OverrideReachesIntoMaps) {
+    filmcomp::Scene s = filmcomp::parseScene(
+        scene("  - {id: c, type: Checkerboard}\n  - {id: f, type: ToFilmSpace, in: c, curve: {gamma: 2.2}}\n"), "test.yaml",
+        "", {filmcomp::parseOverride("f.curve.gamma=1.5")});
+    const filmcomp::Value* curve = filmcomp::NodeParams(s.graph->entry(1).decl).find("curve");
+    ASSERT_NE(curve, nullptr);
+    EXPECT_EQ(curve->find("gamma")->asNumber(), 1.5);
+    EXPECT_EQ(curve->asMap().size(), 1u);
+}
+
 TEST(SceneLoader, OverrideErrors) {
     EXPECT_THROW(filmcomp::parseOverride("nodot=3"), filmcomp::Error);
     try {

@@ -41,6 +41,22 @@ render options:
 exit status: 0 success, 1 scene or render error, 2 command-line misuse
 )";
 
+// Error messages are one line of plain text whatever they quote (a scene's bytes, a library's
+// message): line breaks and other control characters are shown escaped.
+std::string oneLine(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '\n') out += "\\n";
+        else if (u < 0x20 || u == 0x7f) {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", u);
+            out += hex;
+        } else out += c;
+    }
+    return out;
+}
+
 struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
@@ -110,7 +126,13 @@ void writeStats(const std::string& path, const RenderStats& stats) {
            << ", \"skipped_tiles\": " << s.skippedTiles << ", \"seconds\": " << std::setprecision(6) << s.seconds
            << ", \"notes\": [";
         for (size_t i = 0; i < s.notes.size(); ++i) os << (i ? ", " : "") << jsonString(s.notes[i]);
-        os << "]}";
+        os << "], \"counts\": {";
+        bool firstCount = true;
+        for (const auto& [event, n] : s.counts) {
+            os << (firstCount ? "" : ", ") << jsonString(event) << ": " << n;
+            firstCount = false;
+        }
+        os << "}}";
         first = false;
     }
     os << "\n  },\n  \"seconds\": " << std::setprecision(6) << stats.seconds << "\n}\n";
@@ -150,8 +172,22 @@ private:
     bool shown_ = false;
 };
 
+// Data problems the render worked around (e.g. NaN pixels replaced) are warnings, always shown.
+void warnAboutCounts(const Engine& engine, bool quiet) {
+    if (quiet) return;
+    const Graph& g = engine.graph();
+    for (size_t i = 0; i < g.size(); ++i) {
+        const auto& e = g.entry(i);
+        for (const auto& [event, n] : engine.stats().nodes.at(e.decl.id).counts)
+            std::cerr << "filmcomp: warning: node '" << e.decl.id << "' (" << e.decl.type << "): " << n << " " << event
+                      << "\n";
+    }
+}
+
 int render(const Options& o) {
     Scene scene = loadScene(o.scene, o.overrides);
+    if (scene.graph->outputs().empty())
+        throw Error("the scene has no output (Write) node to render", SourceLocation{o.scene, 0, 0});
     RenderOptions ro;
     ro.threads = o.threads >= 0 ? o.threads : scene.settings.threads;
     ro.tileSize = o.tileSize > 0 ? o.tileSize : scene.settings.tileSize;
@@ -167,6 +203,7 @@ int render(const Options& o) {
         throw;
     }
     if (!o.statsFile.empty()) writeStats(o.statsFile, engine.stats());
+    warnAboutCounts(engine, o.quiet);
     if (o.verbose) {
         const Graph& g = engine.graph();
         for (size_t i = 0; i < g.size(); ++i) {
@@ -268,7 +305,7 @@ int main(int argc, char** argv) {
         if (o.command == "graph") return graphviz(o);
         return listNodes();
     } catch (const std::exception& e) {
-        std::cerr << "filmcomp: error: " << e.what() << "\n";
+        std::cerr << "filmcomp: error: " << oneLine(e.what()) << "\n";
         return kExitError;
     }
 }

@@ -26,6 +26,7 @@ struct NodeStats {
     long long skippedTiles = 0;  // of those, passed through without computing
     double seconds = 0;          // time spent in this node's own code (prepare + tiles)
     std::vector<std::string> notes;
+    std::map<std::string, long long> counts;  // TileContext::count() totals of this render
 };
 
 struct RenderStats {

@@ -88,6 +88,9 @@ public:
     // Deliver the input's tile unchanged instead of computing: counted as a skipped tile. Needs the
     // same channels and data window as the input.
     virtual void forwardInput(size_t slot) = 0;
+    // Adds n to a per-render counter of this node (e.g. "non-finite input values replaced"); the
+    // totals appear in the render's statistics and the CLI warns about them.
+    virtual void count(const std::string& event, long long n) = 0;
 };
 
 class Node {

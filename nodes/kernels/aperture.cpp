@@ -89,13 +89,11 @@ ApertureShape ApertureShape::fromBezier(const BezierPath& path) {
     for (size_t i = 0; i < p.size(); i += 3)
         flattenCubic(p[i], p[i + 1], p[i + 2], p[(i + 3) % p.size()], 0, polyline);
 
-    std::vector<Point> edges;
-    edges.reserve(2 * polyline.size());
-    for (size_t i = 0; i + 1 < polyline.size(); ++i) {
-        edges.push_back({polyline[i].x, polyline[i].y});
-        edges.push_back({polyline[i + 1].x, polyline[i + 1].y});
-    }
-    ApertureShape shape(edges);
+    std::vector<Segment> boundary;
+    boundary.reserve(polyline.size());
+    for (size_t i = 0; i + 1 < polyline.size(); ++i)
+        boundary.push_back({polyline[i].x, polyline[i].y, polyline[i + 1].x, polyline[i + 1].y});
+    ApertureShape shape(boundary);
     if (!shape.hasArea()) throw std::invalid_argument("ApertureShape: the Bezier path has no area");
     return shape;
 }
@@ -103,9 +101,11 @@ ApertureShape ApertureShape::fromBezier(const BezierPath& path) {
 ApertureShape ApertureShape::fromMask(int width, int height, std::vector<uint8_t> inside) {
     if (width <= 0 || height <= 0 || inside.size() != size_t(width) * size_t(height))
         throw std::invalid_argument("ApertureShape: mask size does not match width x height");
+    if (std::none_of(inside.begin(), inside.end(), [](uint8_t in) { return in != 0; }))
+        throw std::invalid_argument("ApertureShape: the mask is empty");
 
     // Each row contributes a vertical edge wherever the mask switches between out and in.
-    std::vector<Point> edges;
+    std::vector<Segment> boundary;
     for (int j = 0; j < height; ++j) {
         const double bottom = 1.0 - 2.0 * (j + 1) / height, top = 1.0 - 2.0 * j / height;
         const uint8_t* row = inside.data() + size_t(j) * size_t(width);
@@ -114,23 +114,16 @@ ApertureShape ApertureShape::fromMask(int width, int height, std::vector<uint8_t
             const bool right = i < width && row[i] != 0;
             if (left == right) continue;
             const double u = -1.0 + 2.0 * i / width;
-            edges.push_back({u, bottom});
-            edges.push_back({u, top});
+            boundary.push_back({u, bottom, u, top});
         }
     }
-    ApertureShape shape(edges);
-    if (!shape.hasArea()) throw std::invalid_argument("ApertureShape: the mask is empty");
-    return shape;
+    return ApertureShape(boundary);
 }
 
-ApertureShape::ApertureShape(const std::vector<Point>& ends) {
+ApertureShape::ApertureShape(const std::vector<Segment>& boundary) {
     std::vector<Edge> edges;
-    for (size_t i = 0; i + 1 < ends.size(); i += 2) {
-        const Point& a = ends[i];
-        const Point& b = ends[i + 1];
-        if (a.v == b.v) continue;
-        edges.push_back({a.u, a.v, b.v, (b.u - a.u) / (b.v - a.v)});
-    }
+    for (const Segment& s : boundary)
+        if (s.v0 != s.v1) edges.push_back({s.u0, s.v0, s.v1, (s.u1 - s.u0) / (s.v1 - s.v0)});
     if (edges.empty()) {
         bucketStart_ = {0, 0};
         return;

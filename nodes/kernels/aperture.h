@@ -50,9 +50,10 @@ public:
     static ApertureShape fromBezier(const BezierPath& path);
     // Mask row 0 is the TOP of the shape (image convention); the mask is stretched over the
     // square, column i covering u in [-1 + 2i/width, -1 + 2(i+1)/width) and row j covering
-    // v in [1 - 2(j+1)/height, 1 - 2j/height) (nearest sample, ties to the lower edge).
+    // v in [1 - 2(j+1)/height, 1 - 2j/height): nearest sample, each cell owning its left and
+    // bottom edges.
     // Non-zero bytes are inside. Throws std::invalid_argument for a size mismatch, a zero size
-    // or a mask with no inside sample.
+    // or a mask without any non-zero byte.
     static ApertureShape fromMask(int width, int height, std::vector<uint8_t> inside);
 
     // Screen coordinates (y up). False outside [-1,1]^2 and for NaN.
@@ -71,10 +72,10 @@ private:
         double crossingAt(double v) const { return u0 + (v - v0) * dudv; }
     };
 
-    struct Point {
-        double u, v;
+    struct Segment {
+        double u0, v0, u1, v1;
     };
-    explicit ApertureShape(const std::vector<Point>& polylineEdges);  // pairs (a, b)
+    explicit ApertureShape(const std::vector<Segment>& boundary);
     int bucketOf(double v) const;
     const Edge* bucketBegin(int bucket) const { return edges_.data() + bucketStart_[bucket]; }
     const Edge* bucketEnd(int bucket) const { return edges_.data() + bucketStart_[bucket + 1]; }

@@ -13,6 +13,7 @@ namespace filmcomp::kernels {
 namespace {
 
 constexpr int kBandExponents = 17;
+constexpr std::align_val_t kCellAlignment{64};
 
 constexpr double powerOfTwo(int exponent) {
     double result = 1;
@@ -80,6 +81,7 @@ const Span* addRun(const SplatTarget& target, const Span* s, const Span* last, c
             x1 = std::min(x1, target.width);
             if (x0 >= x1) continue;
         }
+        assert(x0 >= 0 && x1 <= target.width && "Stain::reach does not bound its spans");
         uint64_t* row = target.cells + (target.sy + s->dy) * target.rowCells;
         addDifference<kFixedChannels>(row + x0 * channels, row + x1 * channels, q, runtimeChannels);
     }
@@ -98,15 +100,14 @@ void ExactAccumulator::reset(const Box2i& box) {
     for (Band& band : bands_) band.used = false;
 }
 
-constexpr std::align_val_t kCellAlignment{64};
-
 void ExactAccumulator::CellBuffer::AlignedDelete::operator()(uint64_t* p) const {
     ::operator delete[](p, kCellAlignment);
 }
 
 uint64_t* ExactAccumulator::CellBuffer::zeroed(size_t count) {
     if (count > capacity_) {
-        cells_.reset(static_cast<uint64_t*>(::operator new[](count * sizeof(uint64_t), kCellAlignment)));
+        void* memory = ::operator new[](count * sizeof(uint64_t), kCellAlignment);
+        cells_.reset(static_cast<uint64_t*>(memory));
         capacity_ = count;
     }
     std::fill_n(cells_.get(), count, uint64_t(0));
@@ -163,7 +164,8 @@ void ExactAccumulator::addSpan(int y, int x0, int x1, const Quantised& value) {
     const size_t channels = size_t(channels_);
     for (int g = 0; g < value.groups; ++g) {
         uint64_t* cells = bandCells(value.band[size_t(g)]) + row;
-        addDifference<0>(cells + size_t(x0 - box_.x0) * channels, cells + size_t(x1 - box_.x0) * channels,
+        addDifference<0>(cells + size_t(x0 - box_.x0) * channels,
+                         cells + size_t(x1 - box_.x0) * channels,
                          value.q.data() + size_t(g) * channels, channels_);
     }
 }

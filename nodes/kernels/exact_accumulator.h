@@ -16,17 +16,19 @@
 //    falls into band b = (E - 1) / 17, one of kBands = 15 bands of 17 exponents;
 //  * it is stored as the integer q = v * 2^(149 - 17 b) = M * 2^(E - 1 - 17 b): exact (the
 //    shift is >= 0) and |q| < 2^24 * 2^16 = 2^40;
-//  * a pixel receives at most 2^23 contributions (one per offset of a stain's
-//    (kMaxStainDiameter + 1)^2 box), so every band's per-pixel sum fits in int64. Running sums
-//    are done in uint64: wrap-around in intermediate prefix sums is harmless because modular
-//    addition is exact and associative and only the final per-pixel sum has to be in range.
+//  * a band's per-pixel total is therefore exact while a pixel receives fewer than 2^23
+//    contributions, which holds when every source position is splatted once per accumulator
+//    with stains from rasterizeStain (at most (kMaxStainDiameter + 1)^2 < 2^23 offsets can
+//    reach a pixel; weights do not matter, value * weight is a float again). The difference
+//    cells themselves are uint64 and may wrap: modular addition is exact and associative, and
+//    a prefix sum, i.e. a per-pixel total, is back in range.
 // Each channel of a source is quantised in its own band, so 1e-30 in one channel stays exact
 // beside 1.0 in another, and a 1e-30 pixel stays exact beside a 1.0 pixel.
 // Resolve sums, per pixel and channel, the bands in ascending order in double
 // (sum_b S_b * 2^(17 b - 149)) and rounds to float, saturating to +-FLT_MAX. Every band total
-// is exact; the only rounding is that final double sum (relative error ~2^-50 of the largest
-// band total, far below float resolution unless totals of opposite signs cancel) and the
-// conversion to float. Adding a band whose total is exactly 0 changes no bit, so which bands a
+// is exact; the only rounding is that final double sum (absolute error ~15 * 2^-53 of the
+// largest band total: far below float resolution unless band totals of opposite signs cancel)
+// and the conversion to float. Adding a band whose total is exactly 0 changes no bit, so which bands a
 // tile happened to allocate cannot show in its output.
 //
 // Memory. A band's buffer ([row][x][channel], channels of a cell contiguous, width + 1 cells
@@ -54,7 +56,8 @@ public:
     // A source value (all its channels, times a weight) quantised once, to be added to many
     // rows. Its non-zero channels are grouped by band; group g adds, to every channel of a cell
     // of band `band[g]`, q[g * channels + c] (0 for channels of other bands), so adding a span
-    // is one branch-free loop over channels per group.
+    // is one branch-free loop over channels per group. Only meaningful for accumulators with
+    // the channel count of the one that quantised it.
     struct Quantised {
         int groups = 0;  // 0: every channel is zero, nothing to add
         std::array<int, kMaxChannels> band;
@@ -79,9 +82,10 @@ public:
     void addSpan(int y, int x0, int x1, const Quantised& value);
 
     // Adds values[c] * span.weight to every pixel the stain covers around (cx, cy), clipped to
-    // the box. Quantises once per distinct span weight (once for a Defocus stain), skips rows
-    // outside the box without visiting them and returns at once when the stain's reach misses
-    // the box or all values are zero.
+    // the box. Quantises once per run of spans with equal weight (once for a Defocus stain),
+    // skips rows outside the box without visiting them and returns at once when the stain's
+    // reach misses the box or all values are zero. Relies on stain.reach bounding its spans
+    // (rasterizeStain and stainFromSpans guarantee it; checked by assert in debug builds).
     void splat(int cx, int cy, const Stain& stain, const float* values);
 
     // Writes the sums: channels() floats per pixel, pixel (x, y) of the box at

@@ -19,10 +19,12 @@ struct Span {
     float weight = 1.0f;
 };
 
+// Build stains with rasterizeStain() or stainFromSpans(): the scatter trusts the derived fields
+// (reach decides what it clips), so spans edited by hand must go through stainFromSpans again.
 struct Stain {
-    std::vector<Span> spans;  // sorted by dy then x0, non-empty and non-overlapping
+    std::vector<Span> spans;  // sorted by dy then x0, none empty; rasterised ones are disjoint
     int reach = 0;            // max |dx| and |dy| of any covered offset
-    int64_t pixelCount = 0;   // covered offsets
+    int64_t pixelCount = 0;   // covered offsets (counted per span)
     double weightSum = 0;     // sum of weight over covered offsets (== pixelCount for Defocus)
 };
 
@@ -54,6 +56,7 @@ public:
     StainBank(const ApertureShape& shape, double maxDiameter, int levels);
 
     int levels() const { return int(stains_.size()); }
+    // Throws std::out_of_range for a level outside [0, levels()).
     const Stain& stain(int level) const { return stains_.at(size_t(level)); }
     double diameter(int level) const;
     // The nearest level (ties upward), clamped to [0, levels() - 1]; NaN -> 0.

@@ -18,6 +18,7 @@ import datetime
 import os
 import platform
 import re
+import resource
 import shutil
 import statistics
 import subprocess
@@ -70,12 +71,15 @@ def write_scene(path, src, dst):
 
 
 def timed(cmd, env):
+    """(wall seconds, CPU seconds = user + system) of one run of cmd."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     r = subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     dt = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if r.returncode != 0:
         sys.exit("failed (%d): %s\n%s" % (r.returncode, " ".join(cmd), r.stderr))
-    return dt
+    return dt, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def read_pixels(path):
@@ -148,12 +152,17 @@ def main():
             "oiiotool --threads 1": ["oiiotool", "--threads", "1"] + oiiotool[1:],
         }
         times = {k: [] for k in runs}
+        cpu = {k: [] for k in runs}
         for cmd in runs.values():  # warm-up: page cache, OCIO processors, dynamic loading
             timed(cmd, env)
         for _ in range(args.repeats):
             for name, cmd in runs.items():
-                times[name].append(timed(cmd, env))
+                wall, cpu_s = timed(cmd, env)
+                times[name].append(wall)
+                cpu[name].append(cpu_s)
         med = {k: statistics.median(v) for k, v in times.items()}
+        best = {k: min(v) for k, v in times.items()}
+        cpu_med = {k: statistics.median(v) for k, v in cpu.items()}
 
         a, spec_a = read_pixels(fc_out)
         b, spec_b = read_pixels(oi_out)
@@ -169,15 +178,18 @@ def main():
     mpix = W * H / 1e6
     ratio = med["filmcomp (all cores)"] / med["oiiotool (all cores)"]
     ratio1 = med["filmcomp --threads 1"] / med["oiiotool --threads 1"]
-    lines = ["%-22s median %.3f s  (%.1f Mpx/s)   runs: %s" %
-             (k, v, mpix / v, " ".join("%.3f" % t for t in times[k])) for k, v in med.items()]
+    ratio_best = best["filmcomp (all cores)"] / best["oiiotool (all cores)"]
+    ratio_cpu = cpu_med["filmcomp (all cores)"] / cpu_med["oiiotool (all cores)"]
+    lines = ["%-22s median %.3f s  best %.3f s  (%.1f Mpx/s)  CPU %.3f s   runs: %s" %
+             (k, v, best[k], mpix / v, cpu_med[k], " ".join("%.3f" % t for t in times[k])) for k, v in med.items()]
     print("\n".join(lines))
-    print("ratio filmcomp / oiiotool (all cores): %.2f" % ratio)
-    print("ratio filmcomp / oiiotool (1 thread):  %.2f" % ratio1)
+    print("ratio filmcomp / oiiotool (all cores): median %.2f, best %.2f, CPU time %.2f" % (ratio, ratio_best, ratio_cpu))
+    print("ratio filmcomp / oiiotool (1 thread):  median %.2f" % ratio1)
     print("max abs difference per channel: " + ", ".join("%s %.3g" % kv for kv in per_channel.items()))
     print("max relative difference (R, G, B): %.3g" % rel)
 
-    rows = "\n".join("| %s | %.3f | %.1f | %s |" % (k, v, mpix / v, " ".join("%.3f" % t for t in times[k]))
+    rows = "\n".join("| %s | %.3f | %.3f | %.1f | %.3f | %s |" %
+                     (k, v, best[k], mpix / v, cpu_med[k], " ".join("%.3f" % t for t in times[k]))
                      for k, v in med.items())
     section = f"""{HEADING}
 
@@ -190,12 +202,12 @@ Write (float EXR, compression none), once by `filmcomp render` and once by
 `OCIO=nodes/ocio/config.ocio`. Wall time of the whole process (file read and write included), one
 warm-up run each, then {args.repeats} rounds alternating between the commands; medians:
 
-| command | median s | Mpx/s | runs (s) |
-| --- | --- | --- | --- |
+| command | median s | best s | Mpx/s (median) | CPU s (median, user + sys) | runs (s) |
+| --- | --- | --- | --- | --- | --- |
 {rows}
 
-- **ratio filmcomp / oiiotool, all cores: {ratio:.2f}**; at one thread each: {ratio1:.2f}
-  (below 1 means filmcomp is faster).
+- **ratio filmcomp / oiiotool, all cores: {ratio:.2f}** (medians; best runs {ratio_best:.2f}, CPU time
+  {ratio_cpu:.2f}); at one thread each: {ratio1:.2f}. Below 1 means filmcomp is faster.
 - outputs agree: max abs difference per channel {", ".join("%s %.3g" % kv for kv in per_channel.items())};
   largest relative difference in R, G, B {rel:.3g}.
 - machine: nproc {facts["nproc"]}, CPU "{facts["cpu"]}", Linux {facts["kernel"]}, oiiotool {facts["oiiotool"]};

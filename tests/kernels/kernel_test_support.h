@@ -14,17 +14,29 @@
 #include <string>
 #include <vector>
 
-namespace filmcomp::kernels::testing {
+namespace filmcomp::kernels::kernel_test {
+
+constexpr double kPi = 3.14159265358979323846;
+
+inline ApertureShape polygon(int blades, double rotation = 0, double roundness = 0) {
+    return ApertureShape::fromBezier(polygonAperture(blades, rotation, roundness));
+}
+
+// Whether the stain covers offset (dx, dy), read naively from its spans.
+inline bool covers(const Stain& stain, int dx, int dy) {
+    for (const Span& s : stain.spans)
+        if (s.dy == dy && dx >= s.x0 && dx < s.x1) return true;
+    return false;
+}
 
 // A five-pointed star with straight sides (control points on the chords): non-convex, so most
 // rows through its arms hold two spans.
 inline BezierPath starPath(int points = 5, double innerRadius = 0.4) {
     BezierPath path;
-    const double pi = 3.14159265358979323846;
     const int corners = 2 * points;
     auto corner = [&](int k) {
         const double radius = k % 2 == 0 ? 1.0 : innerRadius;
-        const double angle = pi / 2 + k * 2 * pi / corners;
+        const double angle = kPi / 2 + k * 2 * kPi / corners;
         return Vec2{radius * std::cos(angle), radius * std::sin(angle)};
     };
     for (int k = 0; k < corners; ++k) {
@@ -98,4 +110,4 @@ inline std::vector<double> scatterReference(const Box2i& box, const TestImage& i
     return acc;
 }
 
-}  // namespace filmcomp::kernels::testing
+}  // namespace filmcomp::kernels::kernel_test

@@ -9,13 +9,9 @@
 namespace filmcomp::kernels {
 namespace {
 
-using testing::starPath;
-
-constexpr double kPi = 3.14159265358979323846;
-
-ApertureShape polygon(int blades, double rotation = 0, double roundness = 0) {
-    return ApertureShape::fromBezier(polygonAperture(blades, rotation, roundness));
-}
+using kernel_test::kPi;
+using kernel_test::polygon;
+using kernel_test::starPath;
 
 TEST(PolygonAperture, CornersLieOnTheUnitCircleCounterClockwise) {
     const BezierPath path = polygonAperture(6, 30, 0);
@@ -90,7 +86,7 @@ TEST(ApertureShape, StarHasTwoSpansOnRowsThroughItsArms) {
 
 TEST(ApertureShape, InsideAgreesWithRowCrossings) {
     const ApertureShape shapes[] = {ApertureShape::fromBezier(starPath()), polygon(5, 12, 0.5),
-                                    testing::ringMask(37, 0.3, 0.8)};
+                                    kernel_test::ringMask(37, 0.3, 0.8)};
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> coordinate(-1.0, 1.0);
     std::vector<double> crossings;
@@ -140,6 +136,9 @@ TEST(ApertureShape, DegenerateShapesThrow) {
     EXPECT_THROW(ApertureShape::fromMask(2, 2, {0, 0, 0, 0}), std::invalid_argument);
     EXPECT_THROW(ApertureShape::fromMask(2, 2, {1, 1, 1}), std::invalid_argument);
     EXPECT_THROW(ApertureShape::fromMask(0, 0, {}), std::invalid_argument);
+    std::vector<uint8_t> pinhole(9000);  // one cell narrower than any area probe: still valid
+    pinhole[4500] = 1;
+    EXPECT_TRUE(ApertureShape::fromMask(9000, 1, pinhole).inside(1.5 / 9000, 0));
     // A single segment from p0 back to p0 is a valid loop when its control points spread out.
     EXPECT_NO_THROW(ApertureShape::fromBezier(BezierPath{{{0, -0.5}, {1.2, 1}, {-1.2, 1}}}));
 }

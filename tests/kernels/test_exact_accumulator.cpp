@@ -7,21 +7,22 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <iterator>
+#include <limits>
+#include <ostream>
 #include <random>
 #include <stdexcept>
 
 namespace filmcomp::kernels {
 namespace {
 
-using testing::randomImage;
-using testing::scatterExact;
-using testing::scatterReference;
-using testing::Source;
-using testing::TestImage;
-
-ApertureShape polygon(int blades, double rotation = 0, double roundness = 0) {
-    return ApertureShape::fromBezier(polygonAperture(blades, rotation, roundness));
-}
+using kernel_test::covers;
+using kernel_test::polygon;
+using kernel_test::randomImage;
+using kernel_test::scatterExact;
+using kernel_test::scatterReference;
+using kernel_test::Source;
+using kernel_test::TestImage;
 
 // Every pixel of `image` as a source, each with a random level of the bank.
 std::vector<Source> randomLevels(const TestImage& image, const StainBank& bank, uint32_t seed) {
@@ -32,12 +33,6 @@ std::vector<Source> randomLevels(const TestImage& image, const StainBank& bank, 
         for (int x = image.box.x0; x < image.box.x1; ++x)
             sources.push_back({x, y, &bank.stain(level(rng))});
     return sources;
-}
-
-bool covers(const Stain& stain, int dx, int dy) {
-    for (const Span& s : stain.spans)
-        if (s.dy == dy && dx >= s.x0 && dx < s.x1) return true;
-    return false;
 }
 
 // Asserts out == reference within float rounding: relative 1e-6, absolute 1e-30.
@@ -57,6 +52,8 @@ struct ShapeCase {
     const char* name;
     std::function<ApertureShape()> make;
 };
+
+void PrintTo(const ShapeCase& shape, std::ostream* os) { *os << shape.name; }
 
 class SpanScatter : public ::testing::TestWithParam<ShapeCase> {};
 
@@ -84,8 +81,8 @@ INSTANTIATE_TEST_SUITE_P(
         ShapeCase{"octagonHalfRound", [] { return polygon(8, 11, 0.5); }},
         ShapeCase{"octagonRound", [] { return polygon(8, 0, 1); }},
         ShapeCase{"circle", [] { return polygon(0); }},
-        ShapeCase{"star", [] { return ApertureShape::fromBezier(testing::starPath()); }},
-        ShapeCase{"ringMask", [] { return testing::ringMask(45, 0.45, 0.95); }}),
+        ShapeCase{"star", [] { return ApertureShape::fromBezier(kernel_test::starPath()); }},
+        ShapeCase{"ringMask", [] { return kernel_test::ringMask(45, 0.45, 0.95); }}),
     [](const ::testing::TestParamInfo<ShapeCase>& info) { return std::string(info.param.name); });
 
 TEST(ExactAccumulator, WeightedSpansMatchTheReference) {
@@ -245,6 +242,56 @@ TEST(ExactAccumulator, TinyValuesStayExactBesideOne) {
     EXPECT_EQ(out.pixel(13, 10)[0], 1.0f);
     EXPECT_EQ(out.pixel(13, 10)[1], 1.0f);
     EXPECT_EQ(out.pixel(30, 10)[0], 0.0f);
+}
+
+// Random finite floats of every magnitude, denormals included.
+std::vector<float> randomFiniteFloats(size_t count, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::vector<float> values;
+    while (values.size() < count) {
+        const uint32_t bits = rng();
+        float v;
+        std::memcpy(&v, &bits, sizeof v);
+        if (std::isfinite(v)) values.push_back(v);
+    }
+    return values;
+}
+
+// One contribution per pixel must come back bit for bit, whatever its magnitude.
+TEST(ExactAccumulator, EveryFiniteFloatRoundTrips) {
+    const Box2i box{0, 0, 256, 1};
+    ExactAccumulator acc(box, 4);
+    std::vector<float> in = randomFiniteFloats(256 * 4, 41), out(in.size());
+    const float special[] = {FLT_MAX, -FLT_MAX, FLT_MIN, -FLT_MIN, 1e-30f, 1e30f, 65504.0f, 1.0f,
+                             std::numeric_limits<float>::denorm_min(), -0.0f};
+    std::copy(std::begin(special), std::end(special), in.begin());
+    for (int round = 0; round < 100; ++round) {
+        acc.reset(box);
+        for (int x = 0; x < 256; ++x) acc.addSpan(0, x, x + 1, &in[size_t(x) * 4]);
+        acc.resolve(out.data(), 4, out.size());
+        for (size_t i = 0; i < in.size(); ++i)
+            ASSERT_EQ(out[i], in[i] == 0 ? 0.0f : in[i]) << "round " << round << " value " << i;
+        in = randomFiniteFloats(in.size(), uint32_t(round));
+    }
+}
+
+// Two contributions to one pixel: each band total is exact, so the only rounding left is the
+// double sum and the float conversion.
+TEST(ExactAccumulator, PairsSumWithOnlyTheFinalRounding) {
+    const Box2i box{0, 0, 512, 1};
+    ExactAccumulator acc(box, 1);
+    const std::vector<float> a = randomFiniteFloats(512, 51), b = randomFiniteFloats(512, 52);
+    for (int x = 0; x < 512; ++x) {
+        acc.addSpan(0, x, x + 1, &a[size_t(x)]);
+        acc.addSpan(0, x, x + 1, &b[size_t(x)]);
+    }
+    std::vector<float> out(512);
+    acc.resolve(out.data(), 1, 512);
+    for (size_t i = 0; i < out.size(); ++i) {
+        const double sum = double(a[i]) + double(b[i]);
+        const float expected = float(std::clamp(sum, -double(FLT_MAX), double(FLT_MAX)));
+        ASSERT_EQ(out[i], expected) << a[i] << " + " << b[i];
+    }
 }
 
 TEST(ExactAccumulator, DenormalsAddUpExactly) {

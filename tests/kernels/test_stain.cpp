@@ -8,26 +8,23 @@
 namespace filmcomp::kernels {
 namespace {
 
-using testing::ringMask;
-using testing::starPath;
-
-constexpr double kPi = 3.14159265358979323846;
-
-ApertureShape polygon(int blades, double rotation = 0, double roundness = 0) {
-    return ApertureShape::fromBezier(polygonAperture(blades, rotation, roundness));
-}
-
-bool covers(const Stain& stain, int dx, int dy) {
-    for (const Span& s : stain.spans)
-        if (s.dy == dy && dx >= s.x0 && dx < s.x1) return true;
-    return false;
-}
+using kernel_test::covers;
+using kernel_test::kPi;
+using kernel_test::polygon;
+using kernel_test::ringMask;
+using kernel_test::starPath;
 
 TEST(RasterizeStain, FollowsTheSamplingRuleExactly) {
+    // The 5 x 5 mask has run boundaries such as -1 + 8/5 = 0.6000000000000001, which a pixel
+    // centre 3 * (2/10) = 0.6000000000000001 hits exactly at diameter 10: a rasteriser that
+    // rounds (ceil(c / pitch)) instead of applying the rule disagrees there.
+    const ApertureShape cross = ApertureShape::fromMask(
+        5, 5, {0, 1, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1, 1, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1, 1, 0});
     const ApertureShape shapes[] = {polygon(6), polygon(5, 17, 0.5), polygon(0),
-                                    ApertureShape::fromBezier(starPath()), ringMask(29, 0.4, 0.9)};
+                                    ApertureShape::fromBezier(starPath()), ringMask(29, 0.4, 0.9),
+                                    cross};
     for (const ApertureShape& shape : shapes)
-        for (double diameter : {2.0, 3.5, 16.0, 41.0, 64.3}) {
+        for (double diameter : {2.0, 3.5, 10.0, 16.0, 20.0, 41.0, 64.3, 90.0}) {
             const Stain stain = rasterizeStain(shape, diameter);
             const double pitch = 2.0 / diameter;
             const int range = int(diameter) + 2;

@@ -1,0 +1,2 @@
+# expect: a scene file is a map with 'filmcomp', 'settings' and 'nodes'
+# at: none

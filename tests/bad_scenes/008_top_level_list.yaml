@@ -1,0 +1,4 @@
+# expect: a scene file is a map with 'filmcomp', 'settings' and 'nodes'
+# at: 3:1
+- filmcomp: 1
+- nodes: []

@@ -1,0 +1,5 @@
+# expect: empty node id
+# at: 5:10
+filmcomp: 1
+nodes:
+  - {id: '', type: Checkerboard}

@@ -1,0 +1,5 @@
+# expect: node 'a': 'square': expected a whole number, got '1e20'
+# at: 5:41
+filmcomp: 1
+nodes:
+  - {id: a, type: Checkerboard, square: 1e20}

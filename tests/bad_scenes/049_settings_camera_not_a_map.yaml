@@ -1,0 +1,5 @@
+# expect: 'camera': expected a map
+# at: 4:20
+filmcomp: 1
+settings: {camera: canon}
+nodes: []

@@ -1,0 +1,6 @@
+# expect: node 'b': missing required key 'b' for Merge
+# at: 6:5
+filmcomp: 1
+nodes:
+  - {id: a, type: Checkerboard, size: [8, 8]}
+  - {id: b, type: Merge, in: a}

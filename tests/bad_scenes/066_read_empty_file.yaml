@@ -1,0 +1,6 @@
+# expect: node 'plate': cannot read 'empty.exr': "empty.exr" is not an OpenEXR file
+# at: 5:5
+filmcomp: 1
+nodes:
+  - {id: plate, type: Read, file: empty.exr}
+  - {id: out, type: Write, in: plate, file: out.exr}

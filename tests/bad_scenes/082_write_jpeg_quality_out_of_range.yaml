@@ -1,0 +1,6 @@
+# expect: node 'out': 'quality': quality must be 1 to 100
+# at: 6:63
+filmcomp: 1
+nodes:
+  - {id: plate, type: Read, file: plate.exr}
+  - {id: out, type: Write, in: plate, file: out.jpg, quality: 500}

@@ -1,0 +1,6 @@
+# expect: node 'blur': 'size': must be from 0 to 2048 pixels
+# at: 6:48
+filmcomp: 1
+nodes:
+  - {id: plate, type: Read, file: plate.exr}
+  - {id: blur, type: Defocus, in: plate, size: 5000}

@@ -1,0 +1,7 @@
+# expect: node 'm': the vectors input has no channels 'u', 'v'
+# at: 6:5
+filmcomp: 1
+nodes:
+  - {id: plate, type: Read, file: plate.exr}
+  - {id: m, type: MotionBlur, in: plate, vectors: plate}
+  - {id: out, type: Write, in: m, file: out.exr}

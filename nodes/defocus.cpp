@@ -144,6 +144,8 @@ public:
           shape_(readAperture(NodeParams(decl))) {
         NodeParams p(decl);
         depthChannel_ = p.string("depth_channel", "");
+        occlusionLayers_ = p.boolean("occlusion", true) ? p.integer("depth_layers", 16) : 1;
+        if (occlusionLayers_ < 1 || occlusionLayers_ > 64) p.fail("depth_layers", "must be from 1 to 64");
         levels_ = p.integer("levels", quality() == "preview" ? 32 : 256);
         if (levels_ < 2 || levels_ > 4096) p.fail("levels", "must be from 2 to 4096");
         // Diameters from which stains are scattered at 1/2 and 1/4 resolution.
@@ -205,6 +207,13 @@ public:
     ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
         const ImageInfo& src = *in[0];
         if (src.channels.empty()) fail("the input has no channels");
+        // Depth outside its data window would read 0, a depth the artist never gave.
+        if (in[1] && !in[1]->dataWindow.contains(src.dataWindow)) {
+            std::ostringstream os;
+            os << "the depth input's data window " << in[1]->dataWindow << " does not cover the image's "
+               << src.dataWindow;
+            fail(os.str());
+        }
         return src;
     }
 
@@ -221,22 +230,35 @@ public:
         }
         resolveDepthAndChannels(ctx);
         double maxDiameter = size_;
-        if (depthDriven()) {
-            if (maxSize_) {
-                maxDiameter = *maxSize_;
-            } else {
-                // The default max_size: the largest diameter this frame's depths produce.
-                const ImageBuffer depth = ctx.input(depthSlot_, ctx.inputInfo(depthSlot_).dataWindow);
-                maxDiameter = 0;
-                const size_t n = depth.pixelCount(), stride = size_t(depth.channels());
-                for (size_t i = 0; i < n; ++i)
-                    maxDiameter = std::max(maxDiameter, std::fabs(signedDiameter(depth.data()[i * stride + size_t(depthIndex_)])));
-                if (maxDiameter > kernels::kMaxStainDiameter) {
-                    ctx.note("stains clamped to the " + std::to_string(int(kernels::kMaxStainDiameter)) +
-                             " px maximum (the depths ask for " + std::to_string(int(maxDiameter)) + " px)");
-                    maxDiameter = kernels::kMaxStainDiameter;
+        layers_ = 1;
+        if (depthDriven() && (!maxSize_ || occlusionLayers_ > 1)) {
+            // One pass over the frame's depths: the default max_size (the largest diameter they
+            // produce) and the depth range the occlusion layers divide.
+            const ImageBuffer depth = ctx.input(depthSlot_, ctx.inputInfo(depthSlot_).dataWindow);
+            double largest = 0;
+            double nearest = INFINITY, farthest = -INFINITY;
+            const size_t n = depth.pixelCount(), stride = size_t(depth.channels());
+            for (size_t i = 0; i < n; ++i) {
+                const float z = depth.data()[i * stride + size_t(depthIndex_)];
+                largest = std::max(largest, std::fabs(signedDiameter(z)));
+                if (std::isfinite(z) && (!lens_ || z > 0)) {
+                    nearest = std::min(nearest, double(z));
+                    farthest = std::max(farthest, double(z));
                 }
             }
+            if (occlusionLayers_ > 1 && nearest < farthest) {
+                layers_ = occlusionLayers_;
+                layerFrom_ = layerCoordinate(farthest);
+                layerTo_ = layerCoordinate(nearest);
+            }
+            maxDiameter = maxSize_ ? *maxSize_ : largest;
+            if (maxDiameter > kernels::kMaxStainDiameter) {
+                ctx.note("stains clamped to the " + std::to_string(int(kernels::kMaxStainDiameter)) +
+                         " px maximum (the depths ask for " + std::to_string(int(maxDiameter)) + " px)");
+                maxDiameter = kernels::kMaxStainDiameter;
+            }
+        } else if (depthDriven()) {
+            maxDiameter = *maxSize_;
         }
         for (int shift = 0; shift <= StainField::kMaxScaleShift; ++shift) {
             const double from = shift > 0 ? coarseFrom_[size_t(shift - 1)] : 0;
@@ -287,9 +309,17 @@ public:
         }
         const ImageBuffer depthBuf = depthSlot_ == 0 ? ImageBuffer() : ctx.input(size_t(depthSlot_), region);
         const ImageBuffer& depth = depthSlot_ == 0 ? src : depthBuf;
+        if (layers_ > 1) {
+            field.layers = layers_;
+            field.layer.assign(field.perPixel.size(), 0);
+        }
         size_t i = 0;
         for (int y = region.y0; y < region.y1; ++y)
-            for (int x = region.x0; x < region.x1; ++x, ++i) assign(i, signedDiameter(depth.pixel(x, y)[depthIndex_]));
+            for (int x = region.x0; x < region.x1; ++x, ++i) {
+                const float z = depth.pixel(x, y)[depthIndex_];
+                assign(i, signedDiameter(z));
+                if (layers_ > 1) field.layer[i] = uint8_t(layerOf(z));
+            }
     }
 
 private:
@@ -323,6 +353,17 @@ private:
         return curve_->diameter(depth);
     }
 
+    // Occlusion layers divide the frame's depth range evenly in disparity (1 / z, which is what
+    // defocus follows) with a camera, evenly in depth with an artist curve (whose depth units
+    // are the artist's). Layer 0 is the farthest: +Inf and depths without meaning (NaN, <= 0
+    // with a camera) go to it.
+    double layerCoordinate(double z) const { return lens_ ? 1.0 / z : -z; }
+    int layerOf(float z) const {
+        if (!std::isfinite(z) || (lens_ && !(z > 0))) return 0;
+        const double t = (layerCoordinate(z) - layerFrom_) / (layerTo_ - layerFrom_);
+        return std::clamp(int(t * layers_), 0, layers_ - 1);
+    }
+
     static std::vector<Stain> flipAll(const StainBank& bank) {
         std::vector<Stain> out;
         for (int level = 0; level < bank.levels(); ++level) {
@@ -338,6 +379,7 @@ private:
     int levels_ = 256;
     double size_ = 0;
     std::optional<double> maxSize_;
+    int occlusionLayers_ = 16;  // 1 = no occlusion (the paper)
     std::optional<DepthCurve> curve_;
     std::optional<ThinLens> lens_;
     bool cameraFromScene_ = false;
@@ -356,6 +398,8 @@ private:
     std::array<StainSet, StainField::kMaxScaleShift + 1> stainSets_;
     std::shared_ptr<StainBank> bank_;  // stainSets_[0].bank: levels and full-resolution stains
     int reach_ = 0;
+    int layers_ = 1;
+    double layerFrom_ = 0, layerTo_ = 1;  // layer coordinates of the farthest and nearest depth
 };
 
 }  // namespace
@@ -373,7 +417,11 @@ NodeType defocusNodeType() {
               "thin lens {focal_length_mm, fstop, focus_distance, sensor_width_mm} or 'scene' (settings.camera)"},
              {"depth_units", ParamKind::Enum, "m", "units of depth and focus_distance", false, {"m", "cm", "mm", "in", "ft"}},
              {"max_size", ParamKind::Number, "frame's largest", "largest stain diameter; larger ones are clamped"},
-             {"levels", ParamKind::Integer, "256", "number of precomputed stains over [0, max_size]"}};
+             {"levels", ParamKind::Integer, "256", "number of precomputed stains over [0, max_size] (preview: 32)"},
+             {"occlusion", ParamKind::Bool, "true",
+              "with depth: sources are scattered in depth layers composited front to back, so in-focus objects "
+              "hide the blur of what is behind them; false = the paper (all light mixes)"},
+             {"depth_layers", ParamKind::Integer, "16", "number of occlusion layers over the frame's depth range"}};
     for (ParamSpec& spec : ScatterOp::scatterParamSpecs(
              true,
              "exact: span scatter (default); reference: brute-force splat; multires: stains >= 32 px at 1/2, "

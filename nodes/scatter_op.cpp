@@ -74,15 +74,16 @@ void ScatterOp::resolveChannels(const ImageInfo& input, const std::vector<std::s
 Box2i ScatterOp::inputRegion(size_t, const Box2i& tile) const { return tile.padded(maxReach()); }
 
 // Channel layout of the accumulators: the scattered channels, then the coverage weight when the
-// result is normalised.
+// result is normalised, then (with occlusion layers) the light coverage sum of 1 / stain area.
 struct ScatterOp::Layout {
     size_t scattered = 0;
     int accumulated = 0;
     bool normalise = false;
+    int opacity = -1;  // index of the light coverage channel, -1 without layers
 };
 
 std::vector<float> ScatterOp::accumulate(const StainField& field, const ImageBuffer& src, const Box2i& box, int shift,
-                                         const Layout& layout) const {
+                                         int layer, const Layout& layout) const {
     std::vector<float> values(static_cast<size_t>(layout.accumulated));
     // Energy mode spreads a pixel's light over its stain instead of repeating it everywhere; a
     // coarse cell stands for 4^shift pixels.
@@ -91,6 +92,7 @@ std::vector<float> ScatterOp::accumulate(const StainField& field, const ImageBuf
         NonFiniteSanitiser sanitiser;  // counted once per pixel in compute(), not per tile it reaches
         for (size_t k = 0; k < layout.scattered; ++k) values[k] = sanitiser.finite(px[scattered_[k]]) * share;
         if (layout.normalise) values[layout.scattered] = share;
+        if (layout.opacity >= 0) values[size_t(layout.opacity)] = float(1.0 / (stain.weightSum * double(1 << (2 * shift))));
     };
     auto forEachSource = [&](auto splat) {
         size_t i = 0;
@@ -98,6 +100,7 @@ std::vector<float> ScatterOp::accumulate(const StainField& field, const ImageBuf
             for (int x = field.region.x0; x < field.region.x1; ++x, ++i) {
                 const Stain& stain = *field.perPixel[i];
                 if (stain.spans.empty() || (field.scaleShift.empty() ? 0 : field.scaleShift[i]) != shift) continue;
+                if (field.layers > 1 && field.layer[i] != layer) continue;
                 sourceValues(src.pixel(x, y), stain);
                 splat(x >> shift, y >> shift, stain);  // arithmetic shift: floor, negative coordinates too
             }
@@ -160,6 +163,18 @@ void addUpsampled(std::vector<float>& sums, const Box2i& tile, const std::vector
 
 }  // namespace
 
+std::vector<float> ScatterOp::accumulateLayer(const StainField& field, const ImageBuffer& src, const Box2i& tile,
+                                              int layer, const Layout& layout) const {
+    std::vector<float> sums = accumulate(field, src, tile, 0, layer, layout);
+    for (int shift = 1; shift <= StainField::kMaxScaleShift; ++shift) {
+        if (std::find(field.scaleShift.begin(), field.scaleShift.end(), uint8_t(shift)) == field.scaleShift.end()) continue;
+        const Box2i coarse = coarseBox(tile, shift);
+        addUpsampled(sums, tile, accumulate(field, src, coarse, shift, layer, layout), coarse, shift,
+                     size_t(layout.accumulated));
+    }
+    return sums;
+}
+
 void ScatterOp::compute(TileContext& ctx) const {
     const int reach = maxReach();
     const Box2i& tile = ctx.tile();
@@ -189,13 +204,39 @@ void ScatterOp::compute(TileContext& ctx) const {
     layout.normalise = !filmSpace_ && ordinary_ == OrdinaryInput::Normalise;
     layout.scattered = scattered_.size();
     layout.accumulated = int(layout.scattered) + (layout.normalise ? 1 : 0);
-    const size_t nacc = size_t(layout.accumulated);
+    const size_t nacc = size_t(layout.accumulated);  // floats per pixel of the composited sums
+    if (field.layers > 1) layout.opacity = layout.accumulated++;
+    const size_t nlayer = size_t(layout.accumulated);  // of one layer's sums
 
-    std::vector<float> sums = accumulate(field, src, tile, 0, layout);
-    for (int shift = 1; shift <= StainField::kMaxScaleShift && !allFull; ++shift) {
-        if (std::find(field.scaleShift.begin(), field.scaleShift.end(), uint8_t(shift)) == field.scaleShift.end()) continue;
-        const Box2i coarse = coarseBox(tile, shift);
-        addUpsampled(sums, tile, accumulate(field, src, coarse, shift, layout), coarse, shift, nacc);
+    std::vector<float> sums;
+    if (field.layers <= 1) {
+        sums = accumulateLayer(field, src, tile, 0, layout);
+    } else {
+        // Front to back: each layer adds what its visibility lets through, then hides what is
+        // behind it by its opacity. The order and arithmetic per pixel are fixed: tiling cannot
+        // change a bit.
+        const size_t pixels = size_t(tile.area());
+        sums.assign(pixels * nacc, 0.0f);
+        std::vector<float> visibility(pixels, 1.0f);
+        for (int layer = field.layers - 1; layer >= 0; --layer) {
+            const std::vector<float> part = accumulateLayer(field, src, tile, layer, layout);
+            for (size_t p = 0; p < pixels; ++p) {
+                const float* a = part.data() + p * nlayer;
+                float* r = sums.data() + p * nacc;
+                const float opacity = std::min(1.0f, a[layout.opacity]);
+                const float visible = visibility[p];
+                if (layout.normalise) {
+                    // Ordinary images: each layer's own average, weighted by what is seen of it.
+                    const float coverage = a[layout.scattered];
+                    if (coverage > 0)
+                        for (size_t k = 0; k < layout.scattered; ++k) r[k] += visible * opacity * a[k] / coverage;
+                    r[layout.scattered] += visible * opacity;
+                } else {
+                    for (size_t k = 0; k < layout.scattered; ++k) r[k] += visible * a[k];
+                }
+                visibility[p] = visible * (1 - opacity);
+            }
+        }
     }
 
     ImageBuffer& out = ctx.output();

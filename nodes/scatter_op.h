@@ -23,12 +23,20 @@ namespace filmcomp::nodes {
 // for large defocus): with scaleShift k > 0 its stain is given in pixels of a 2^k-times coarser
 // grid, the source lands in the coarse cell (x >> k, y >> k), and the coarse sums are upsampled
 // bilinearly and added. Coarse cells are global, so results stay independent of tiling.
+//
+// Occlusion: an op may also sort sources into depth layers (0 = farthest). Each layer is
+// scattered on its own and the layers are composited front to back, each one's opacity being
+// the light coverage it lays on a pixel (sum of 1 / stain area, capped at 1). So an opaque
+// in-focus object hides the blur of what is behind it, and the blurred edge of a near object is
+// partly transparent, as through a real lens. Within a layer, light mixes as in the paper.
 struct StainField {
     static constexpr int kMaxScaleShift = 2;
 
     Box2i region;
     std::vector<const kernels::Stain*> perPixel;
     std::vector<uint8_t> scaleShift;  // per source pixel; empty = all full resolution
+    int layers = 1;                   // > 1: `layer` holds each source pixel's depth layer
+    std::vector<uint8_t> layer;
     std::deque<kernels::Stain> owned;
 
     const kernels::Stain& keep(kernels::Stain s) { return owned.emplace_back(std::move(s)); }
@@ -74,10 +82,13 @@ protected:
 
 private:
     struct Layout;
-    // Scatters the sources of `field` whose scale shift is `shift` into `box` (a box of that
-    // resolution's grid) and returns the sums, nacc floats per pixel.
+    // Scatters the sources of `field` whose scale shift is `shift` (and, with layers, whose layer
+    // is `layer`) into `box` (a box of that resolution's grid); returns the sums, nacc floats per pixel.
     std::vector<float> accumulate(const StainField& field, const ImageBuffer& src, const Box2i& box, int shift,
-                                  const Layout& layout) const;
+                                  int layer, const Layout& layout) const;
+    // All resolutions of one layer, upsampled and added: sums over the tile.
+    std::vector<float> accumulateLayer(const StainField& field, const ImageBuffer& src, const Box2i& tile, int layer,
+                                       const Layout& layout) const;
 
     OrdinaryInput ordinary_;
     bool energy_ = false;

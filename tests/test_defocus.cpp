@@ -342,3 +342,38 @@ TEST(Defocus, SceneCameraIsRequiredForCameraScene) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Defocus, InFocusObjectsHideTheBlurBehindThem) {
+    // A far light (depth 20, 31 px stain) beside an in-focus grey bar (depth 2, sharp) in front.
+    TempDir dir;
+    const std::string plate = dir.file("occlusion.exr");
+    writeExr(plate, 96, 64, {"R", "G", "B", "Z"}, [](int x, int y, int c) {
+        const bool bar = x >= 40 && x < 50;
+        if (c == 3) return bar ? 2.f : 20.f;
+        if (x == 30 && y == 32) return 50.f;
+        return bar ? 0.1f : 0.f;
+    });
+    const std::string chain = "  - {id: film, type: ToFilmSpace, in: plate}\n"
+                              "  - {id: blur, type: Defocus, in: film, curve: {points: [[2, 0], [20, 31]]}, OCC}\n"
+                              "  - {id: out, type: FromFilmSpace, in: blur}\n";
+    auto withOcclusion = [&](const std::string& occ) {
+        std::string c = chain;
+        c.replace(c.find("OCC"), 3, occ);
+        return renderNode(sceneFromText("filmcomp: 1\nnodes:\n  - {id: plate, type: Read, file: " + plate + "}\n" + c), "out");
+    };
+    const ImageBuffer hidden = withOcclusion("occlusion: true");
+    const ImageBuffer mixed = withOcclusion("occlusion: false");
+    // The bar stays exactly its own grey where the light's hexagon (corner at +x, circumradius
+    // 15.5) would reach it.
+    for (int y = 30; y < 35; ++y)
+        for (int x = 40; x < 44; ++x) {
+            EXPECT_NEAR(hidden.pixel(x, y)[0], 0.1f, 1e-6f) << x << "," << y;
+            EXPECT_GT(mixed.pixel(x, y)[0], 1.f) << x << "," << y;  // the paper: light swallows the bar
+        }
+    // In front of the bar nothing changes: the light still spreads over the dark at its own depth.
+    EXPECT_NEAR(hidden.pixel(30 - 10, 32)[0], 50.f, 1e-3f);
+}
+
+}  // namespace

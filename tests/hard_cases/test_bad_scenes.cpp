@@ -14,6 +14,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
@@ -22,7 +23,9 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
+#include <thread>
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
@@ -139,6 +142,14 @@ void makeFixtures(const fs::path& dir) {
     writeBytes(file("out.exr"), plateBytes);
 }
 
+// The fixtures are made once per process and copied into each test's folder.
+void copyFixtures(const fs::path& dir) {
+    static TempDir pristine;
+    static const bool made = (makeFixtures(pristine.path()), true);
+    (void)made;
+    fs::copy(pristine.path(), dir, fs::copy_options::recursive);
+}
+
 struct Expectation {
     std::string expect;
     int line = 0, column = 0;  // 0: no position
@@ -168,17 +179,79 @@ std::vector<std::string> corpus() {
     return names;
 }
 
-class BadScene : public ::testing::TestWithParam<std::string> {};
+// One corpus scene rendered in a fresh folder of fixtures: what the CLI said, and every way the
+// folder differs afterwards (a file removed, changed or left behind).
+struct SceneRun {
+    CliResult cli;
+    std::vector<std::string> damage;
+};
+
+SceneRun renderInFreshFolder(const std::string& name, const fs::path& dir) {
+    copyFixtures(dir);
+    fs::copy_file(kCorpus / name, dir / name);
+    const auto before = snapshot(dir);
+    SceneRun run;
+    run.cli = runCli(dir, "render " + name);
+    const auto after = snapshot(dir);
+    for (const auto& [file, bytes] : before) {
+        auto it = after.find(file);
+        if (it == after.end()) run.damage.push_back(file + " was removed");
+        else if (it->second != bytes) run.damage.push_back(file + " was changed");
+    }
+    for (const auto& [file, bytes] : after)
+        if (!before.count(file)) run.damage.push_back(file + " was left behind");
+    return run;
+}
+
+class BadScene : public ::testing::TestWithParam<std::string> {
+protected:
+    // Starting the CLI costs ~0.2 s (dynamic linking of OpenImageIO's dependencies), so the first
+    // test renders every corpus scene selected to run, a few at a time, and each test then checks
+    // its own result.
+    static const SceneRun& result(const std::string& name) {
+        static std::map<std::string, SceneRun> results = renderSelectedScenes();
+        auto it = results.find(name);
+        if (it == results.end()) it = results.emplace(name, renderInFreshFolder(name, TempDir().path())).first;
+        return it->second;
+    }
+
+private:
+    static std::map<std::string, SceneRun> renderSelectedScenes() {
+        std::vector<std::string> names;
+        const ::testing::UnitTest& unit = *::testing::UnitTest::GetInstance();
+        for (int i = 0; i < unit.total_test_suite_count(); ++i) {
+            const ::testing::TestSuite& suite = *unit.GetTestSuite(i);
+            if (std::string(suite.name()) != "Corpus/BadScene") continue;
+            for (int j = 0; j < suite.total_test_count(); ++j) {
+                const ::testing::TestInfo& test = *suite.GetTestInfo(j);
+                if (!test.should_run() || !test.value_param()) continue;
+                std::string param = test.value_param();  // printed with quotes
+                if (param.size() >= 2 && param.front() == '"') param = param.substr(1, param.size() - 2);
+                names.push_back(param);
+            }
+        }
+        copyFixtures(TempDir().path());  // makes the pristine fixtures once, before the threads
+        std::vector<std::unique_ptr<TempDir>> dirs;
+        for (size_t i = 0; i < names.size(); ++i) dirs.push_back(std::make_unique<TempDir>());
+        std::vector<SceneRun> runs(names.size());
+        std::atomic<size_t> next{0};
+        std::vector<std::thread> workers;
+        for (int w = 0; w < 4; ++w)
+            workers.emplace_back([&] {
+                for (size_t i; (i = next++) < names.size();) runs[i] = renderInFreshFolder(names[i], dirs[i]->path());
+            });
+        for (std::thread& t : workers) t.join();
+        std::map<std::string, SceneRun> out;
+        for (size_t i = 0; i < names.size(); ++i) out.emplace(names[i], std::move(runs[i]));
+        return out;
+    }
+};
 
 TEST_P(BadScene, FailsCleanlyAndTouchesNothing) {
     const std::string name = GetParam();
     const Expectation expected = readExpectation(kCorpus / name);
-    TempDir dir;
-    makeFixtures(dir.path());
-    fs::copy_file(kCorpus / name, dir.path() / name);
-    const auto before = snapshot(dir.path());
-
-    const CliResult r = runCli(dir.path(), "render " + name);
+    const SceneRun& run = result(name);
+    const CliResult& r = run.cli;
     // FILMCOMP_SHOW_ERRORS=1: print what each scene says, to write a new corpus file's header.
     if (std::getenv("FILMCOMP_SHOW_ERRORS")) std::printf("%s -> %s", name.c_str(), r.out.c_str());
 
@@ -190,20 +263,11 @@ TEST_P(BadScene, FailsCleanlyAndTouchesNothing) {
     // Plain text: no control characters but the final newline.
     EXPECT_EQ(std::count_if(r.out.begin(), r.out.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 && c != '\n'; }), 0) << r.out;
     EXPECT_THAT(r.out, HasSubstr(expected.expect));
-    if (expected.line > 0)
+    if (expected.line > 0) {
         EXPECT_THAT(r.out, HasSubstr(name + ":" + std::to_string(expected.line) + ":" + std::to_string(expected.column) + ": "));
-    // Nothing lost, nothing half-written: the folder is exactly as before.
-    const auto after = snapshot(dir.path());
-    for (const auto& [file, bytes] : before) {
-        auto it = after.find(file);
-        if (it == after.end()) {
-            ADD_FAILURE() << file << " was removed";
-        } else {
-            EXPECT_TRUE(it->second == bytes) << file << " was changed";
-        }
     }
-    for (const auto& [file, bytes] : after)
-        if (!before.count(file)) ADD_FAILURE() << file << " was left behind";
+    // Nothing lost, nothing half-written: the folder is exactly as before.
+    for (const std::string& d : run.damage) ADD_FAILURE() << d;
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadScene, ::testing::ValuesIn(corpus()), [](const auto& info) {
@@ -230,7 +294,7 @@ TEST(BadScenes, FailedRenderKeepsEveryEarlierOutput) {
     // Two outputs, the second one impossible: the first may be written, but the file it
     // replaces is replaced whole (never half-written) and nothing else is touched.
     TempDir dir;
-    makeFixtures(dir.path());
+    copyFixtures(dir.path());
     const std::string scene =
         "filmcomp: 1\nnodes:\n  - {id: plate, type: Read, file: plate.exr}\n"
         "  - {id: bright, type: Grade, in: plate, gain: 2}\n"

@@ -5,6 +5,7 @@
 #include "tests/image_files.h"
 #include "tests/test_util.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -165,6 +166,87 @@ TEST(QualityLevels, EnergyStainsConserveLightAtEveryLevel) {
             }
             EXPECT_NEAR(b, a, 1e-5 * a) << level << " channel " << c;
         }
+    }
+}
+
+// PSNR barely notices misplaced coarse stains (a half-cell shift of the upsampling costs < 1 dB
+// above), so the bokeh of single lights are measured: their centroid and shape against exact's.
+TEST(QualityLevels, CoarseBokehStayCentredOnTheirLights) {
+    TempDir dir;
+    // 16 lights on black, 128 px apart, at every position modulo 4 (x and y) on the coarse grids.
+    constexpr int kSpacing = 128, kN = 4, kSize = kN * kSpacing + 64, kHalf = 60;
+    std::vector<std::pair<int, int>> lights;
+    for (int j = 0; j < kN; ++j)
+        for (int i = 0; i < kN; ++i) lights.emplace_back(64 + kSpacing * i + i, 64 + kSpacing * j + j);
+    const std::string plate = dir.file("lights.exr");
+    writeExr(plate, kSize, kSize, {"R", "G", "B", "Z"}, [&](int x, int y, int c) {
+        if (c == 3) return 5.f;
+        for (const auto& [lx, ly] : lights)
+            if (x == lx && y == ly) return 20.f;
+        return 0.f;
+    });
+    struct Bokeh {
+        double cx = 0, cy = 0;
+        std::vector<bool> mask;
+        int area = 0;
+    };
+    // The bokeh of each light: the pixels brighter than 1 in a window around it.
+    auto bokeh = [&](const ImageBuffer& img) {
+        std::vector<Bokeh> out;
+        for (const auto& [lx, ly] : lights) {
+            Bokeh b;
+            for (int y = -kHalf; y <= kHalf; ++y)
+                for (int x = -kHalf; x <= kHalf; ++x) {
+                    const bool lit = img.pixel(lx + x, ly + y)[0] > 1.f;
+                    b.mask.push_back(lit);
+                    if (lit) b.cx += x, b.cy += y, ++b.area;
+                }
+            b.cx /= std::max(b.area, 1);
+            b.cy /= std::max(b.area, 1);
+            out.push_back(std::move(b));
+        }
+        return out;
+    };
+    struct Case {
+        const char* level;
+        int diameter, shift;  // the coarse grid (1/2^shift) that level uses for that diameter
+        double minIou;
+    };
+    // IoU floors a few hundredths under the measured 0.87 (multires, 1/2), 0.89 (1/4) and 0.76 (preview at 40 px).
+    for (const Case& k : {Case{"multires", 40, 1, 0.84}, Case{"multires", 100, 2, 0.86}, Case{"preview", 40, 2, 0.72},
+                          Case{"preview", 100, 2, 0.86}}) {
+        const std::string d = std::to_string(k.diameter);
+        auto scene = [&](const std::string& level) {
+            return sceneFromText("filmcomp: 1\nnodes:\n  - {id: plate, type: Read, file: " + plate + "}\n"
+                                 "  - {id: film, type: ToFilmSpace, in: plate}\n"
+                                 "  - {id: blur, type: Defocus, in: film, curve: {points: [[0, " + d + "]]}" + kLevel.at(level) + "}\n"
+                                 "  - {id: out, type: FromFilmSpace, in: blur}\n");
+        };
+        const std::vector<Bokeh> exact = bokeh(renderNode(scene("exact"), "out", 0, 64));
+        const std::vector<Bokeh> coarse = bokeh(renderNode(scene(k.level), "out", 0, 64));
+        const std::string what = std::string(k.level) + " at " + d + " px";
+        // A source lands in its coarse cell, whose centre is up to (2^shift - 1) / 2 px away; over
+        // the 4 x 4 positions the offsets cancel.
+        const double maxOffset = ((1 << k.shift) - 1) / 2.0 + 0.05;
+        double meanDx = 0, meanDy = 0;
+        for (size_t i = 0; i < lights.size(); ++i) {
+            const double dx = coarse[i].cx - exact[i].cx, dy = coarse[i].cy - exact[i].cy;
+            EXPECT_LE(std::fabs(dx), maxOffset) << what << ", light " << i;
+            EXPECT_LE(std::fabs(dy), maxOffset) << what << ", light " << i;
+            meanDx += dx / double(lights.size());
+            meanDy += dy / double(lights.size());
+            int both = 0, either = 0;
+            for (size_t p = 0; p < exact[i].mask.size(); ++p) {
+                both += exact[i].mask[p] && coarse[i].mask[p];
+                either += exact[i].mask[p] || coarse[i].mask[p];
+            }
+            EXPECT_GE(double(both) / either, k.minIou) << what << ", light " << i;
+            // Coarse bokeh grow (film space lets any bilinear coverage of the light win), never shrink.
+            EXPECT_GE(coarse[i].area, exact[i].area) << what << ", light " << i;
+            EXPECT_LE(coarse[i].area, exact[i].area * 1.4) << what << ", light " << i;
+        }
+        EXPECT_NEAR(meanDx, 0, 0.05) << what;
+        EXPECT_NEAR(meanDy, 0, 0.05) << what;
     }
 }
 

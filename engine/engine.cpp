@@ -368,7 +368,9 @@ TilePtr Engine::Impl::compute(int n, int tx, int ty) {
     c.nanos += nanosSince(start) - ctx.waitedNanos();
     c.tiles += 1;
     if (ctx.wasForwarded()) c.skipped += 1;
-    return ctx.result();
+    TilePtr tile = ctx.result();
+    if (!ctx.wasForwarded()) cache.added(tile->bytes());
+    return tile;
 }
 
 void Engine::Impl::prepareAll(const std::vector<int>& order) {
@@ -441,10 +443,10 @@ void Engine::renderOutputs(const std::vector<std::string>& outputs) {
         impl_->demand(requests);
         const auto progress = impl_->progressCounter(tiles);
         for (int n : sinks) {
-            const ImageBuffer image = impl_->gather(n, impl_->info(n).dataWindow, progress);
+            ImageBuffer image = impl_->gather(n, impl_->info(n).dataWindow, progress);
             const Graph::Entry& en = impl_->entry(n);
             const auto start = Clock::now();
-            attributed(en, [&] { en.node->writeOutput(image, impl_->info(n)); return 0; });
+            attributed(en, [&] { en.node->writeOutput(std::move(image), impl_->info(n)); return 0; });
             impl_->counters[size_t(n)].nanos += nanosSince(start);
         }
     });

@@ -8,7 +8,6 @@ std::shared_ptr<CacheEntry> TileCache::entry(const TileKey& key) {
     if (!slot) slot = std::make_shared<CacheEntry>();
     if (slot->inLru) {
         // Wanted again: pinned until released, so it leaves the eviction order.
-        lruBytes_ -= slot->tile ? slot->tile->bytes() : 0;
         lru_.erase(slot->lruPosition);
         slot->inLru = false;
     }
@@ -29,14 +28,19 @@ void TileCache::release(const TileKey& key, const std::shared_ptr<CacheEntry>& e
     if (it == entries_.end() || it->second != entry) return;
     entry->lruPosition = lru_.insert(lru_.end(), key);
     entry->inLru = true;
-    lruBytes_ += entry->tile ? entry->tile->bytes() : 0;
+    evictOverBudget();
+}
+
+void TileCache::added(size_t bytes) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    heldBytes_ += bytes;
     evictOverBudget();
 }
 
 void TileCache::evictOverBudget() {
-    while (lruBytes_ > budget_ && !lru_.empty()) {
+    while (heldBytes_ > budget_ && !lru_.empty()) {
         auto it = entries_.find(lru_.front());
-        lruBytes_ -= it->second->tile ? it->second->tile->bytes() : 0;
+        heldBytes_ -= std::min(heldBytes_, it->second->tile ? it->second->tile->bytes() : 0);
         entries_.erase(it);
         lru_.pop_front();
     }
@@ -55,7 +59,6 @@ void TileCache::endRender() {
         if (!e.inLru) {
             e.lruPosition = lru_.insert(lru_.end(), it->first);
             e.inLru = true;
-            lruBytes_ += e.tile->bytes();
         }
         ++it;
     }

@@ -1,8 +1,9 @@
 #pragma once
 // Tiles by (node hash, tile index). An entry is pinned while requests of the current render still
 // need it (its pending-use count, set by the demand pass), so nothing is computed twice in one
-// render; once no one needs it, it stays only while the unpinned tiles fit the byte budget
-// (least recently used go first), to serve later renders of the same graph.
+// render; once no one needs it, it stays only while all the tiles held fit the byte budget
+// (least recently used go first), to serve later renders of the same graph. So the cache holds
+// at most max(budget, what the render still needs).
 #include <filmcomp/image.h>
 
 #include <tbb/collaborative_call_once.h>
@@ -55,15 +56,16 @@ public:
     void release(const TileKey& key, const std::shared_ptr<CacheEntry>& entry);
     // After a render (finished or failed): unpin everything, drop entries never computed.
     void endRender();
+    // A newly computed tile of `bytes` now lives in the cache (forwarded tiles share memory: 0).
+    void added(size_t bytes);
 
-    size_t unpinnedBytes() const { return lruBytes_; }
 
 private:
     void evictOverBudget();  // caller holds mutex_
 
     std::mutex mutex_;
     size_t budget_;
-    size_t lruBytes_ = 0;
+    size_t heldBytes_ = 0;  // every computed tile in the map
     std::unordered_map<TileKey, std::shared_ptr<CacheEntry>, TileKeyHash> entries_;
     std::list<TileKey> lru_;  // front = least recently released
 };

@@ -234,18 +234,16 @@ public:
         if (depthDriven() && (!maxSize_ || occlusionLayers_ > 1)) {
             // One pass over the frame's depths: the default max_size (the largest diameter they
             // produce) and the depth range the occlusion layers divide.
-            const ImageBuffer depth = ctx.input(depthSlot_, ctx.inputInfo(depthSlot_).dataWindow);
             double largest = 0;
             double nearest = INFINITY, farthest = -INFINITY;
-            const size_t n = depth.pixelCount(), stride = size_t(depth.channels());
-            for (size_t i = 0; i < n; ++i) {
-                const float z = depth.data()[i * stride + size_t(depthIndex_)];
+            scanInput(ctx, size_t(depthSlot_), [&](const float* px) {
+                const float z = px[depthIndex_];
                 largest = std::max(largest, std::fabs(signedDiameter(z)));
                 if (std::isfinite(z) && (!lens_ || z > 0)) {
                     nearest = std::min(nearest, double(z));
                     farthest = std::max(farthest, double(z));
                 }
-            }
+            });
             if (occlusionLayers_ > 1 && nearest < farthest) {
                 layers_ = occlusionLayers_;
                 layerFrom_ = layerCoordinate(farthest);

@@ -51,9 +51,8 @@ public:
         luminance_ = Luminance::of(info);
         reach_ = 0;
         // Simulate only what is called for: find out once whether anything emits at all.
-        const ImageBuffer src = ctx.input(0, info.dataWindow);
         long long emitters = 0;
-        for (size_t i = 0; i < src.pixelCount(); ++i) emitters += emits(src.data() + i * size_t(src.channels()));
+        scanInput(ctx, 0, [&](const float* px) { emitters += emits(px); });
         std::ostringstream threshold;
         threshold << threshold_;
         if (emitters == 0) {

@@ -91,13 +91,11 @@ public:
             if (uIndex_ < 0 || vIndex_ < 0)
                 fail("the vectors input has no channels '" + vectorChannels_[0] + "', '" + vectorChannels_[1] + "'");
             // The reach is the longest path of this frame.
-            const ImageBuffer vectors = ctx.input(1, info.dataWindow);
             double longest = 0;
-            for (size_t i = 0; i < vectors.pixelCount(); ++i) {
-                const float* px = vectors.data() + i * size_t(vectors.channels());
+            scanInput(ctx, 1, [&](const float* px) {
                 const double speed = std::hypot(double(px[uIndex_]), double(px[vIndex_]));
                 if (std::isfinite(speed)) longest = std::max(longest, speed);  // broken vectors: no motion
-            }
+            });
             const double extent = longest * std::max(std::fabs(shutter_.open), std::fabs(shutter_.close));
             // A path shorter than a pixel leaves its pixel untouched: if all are, nothing moves.
             if (longest * shutter_.duration() >= 1) reach_ = int(std::min(std::ceil(extent) + 1, kernels::kMaxStainDiameter));

@@ -5,9 +5,10 @@
 #include <OpenImageIO/imageio.h>
 
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <new>
-#include <optional>
 
 namespace filmcomp::nodes {
 namespace {
@@ -42,33 +43,38 @@ public:
         return describe(open()->spec());
     }
 
-    // The whole file is decoded here, once, so every tile afterwards is a copy and tiles may be
-    // computed from any number of threads without touching the file again.
+    // Checks the file is still what info() described and opens it for decoding. Pixels are
+    // decoded lazily, a band of rows (one tile row) at a time, and each band is dropped once all
+    // its pixels were delivered: a render never holds the decoded file as a second frame.
     void prepare(PrepareContext& ctx) override {
-        pixels_.reset();
-        std::unique_ptr<OIIO::ImageInput> file = open();
-        const OIIO::ImageSpec& spec = file->spec();
-        const ImageInfo now = describe(spec);
+        std::lock_guard<std::mutex> lock(mutex_);
+        bands_.clear();
+        file_ = open();
+        const ImageInfo now = describe(file_->spec());
         const ImageInfo& promised = ctx.outputInfo();
         if (now.dataWindow != promised.dataWindow || now.channels != promised.channels)
             fail("'" + path_ + "' changed on disk while the render was being set up");
-
-        ImageBuffer pixels = allocate(now);
-        if (!file->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
-            fail(cannotRead(file->geterror()));
-
-        const ColorChannels channels = ColorChannels::of(now);
-        const std::string source = sourceColorSpace(spec);
-        // Colour is decoded before alpha is associated: unassociated colour is what the file's
-        // transfer curve was applied to.
-        ColorTransform(source, workingColorSpace(*ocioConfig())).apply(pixels, channels);
-        if (spec.get_int_attribute("oiio:UnassociatedAlpha") != 0) premultiply(pixels, channels);
-        pixels_ = std::move(pixels);
+        window_ = now.dataWindow;
+        channels_ = ColorChannels::of(now);
+        sourceColorSpace_ = sourceColorSpace(file_->spec());
+        // Formats read front to back (PNG, JPEG...) would be decoded again from the top for every
+        // band asked for out of order: they are decoded whole, as one band.
+        const std::string format = file_->format_name();
+        wholeFile_ = format != "openexr" && format != "tiff";
     }
 
     void compute(TileContext& ctx) const override {
-        if (!pixels_) fail("tile requested before prepare()");
-        ctx.output().copyFrom(*pixels_);
+        if (!file_) fail("tile requested before prepare()");
+        const Box2i& tile = ctx.tile();
+        const Box2i rows = wholeFile_ ? window_ : Box2i{window_.x0, tile.y0, window_.x1, tile.y1};
+        // ImageInput is not thread-safe, and the bands are shared: one lock for both.
+        std::lock_guard<std::mutex> lock(mutex_);
+        auto band = bands_.find(rows.y0);
+        if (band == bands_.end() || band->second.pixels.box() != rows)
+            band = bands_.insert_or_assign(rows.y0, Band{decode(rows), 0}).first;
+        ctx.output().copyFrom(band->second.pixels);
+        band->second.delivered += tile.area();
+        if (band->second.delivered >= rows.area()) bands_.erase(band);
     }
 
 private:
@@ -123,21 +129,44 @@ private:
         return info;
     }
 
-    ImageBuffer allocate(const ImageInfo& info) const {
+    ImageBuffer allocate(const Box2i& box, int channels) const {
         try {
-            return ImageBuffer(info.dataWindow, int(info.channels.size()));
+            return ImageBuffer(box, channels);
         } catch (const std::bad_alloc&) {
-            fail(cannotRead("not enough memory for " + std::to_string(info.dataWindow.width()) +
-                            " x " + std::to_string(info.dataWindow.height()) + " pixels of " +
-                            std::to_string(info.channels.size()) + " channels"));
+            fail(cannotRead("not enough memory for " + std::to_string(box.width()) + " x " +
+                            std::to_string(box.height()) + " pixels of " + std::to_string(channels) +
+                            " channels"));
         }
     }
 
+    // Rows `rows` of the file in float, colour decoded and alpha associated.
+    ImageBuffer decode(const Box2i& rows) const {
+        ImageBuffer pixels = allocate(rows, int(file_->spec().nchannels));
+        if (!file_->read_scanlines(0, 0, rows.y0, rows.y1, 0, 0, file_->spec().nchannels, OIIO::TypeDesc::FLOAT,
+                                   pixels.data()))
+            fail(cannotRead(file_->geterror()));
+        // Colour is decoded before alpha is associated: unassociated colour is what the file's
+        // transfer curve was applied to.
+        ColorTransform(sourceColorSpace_, workingColorSpace(*ocioConfig())).apply(pixels, channels_);
+        if (file_->spec().get_int_attribute("oiio:UnassociatedAlpha") != 0) premultiply(pixels, channels_);
+        return pixels;
+    }
+
+    struct Band {
+        ImageBuffer pixels;
+        long long delivered = 0;  // pixels handed out as tiles; the band goes when all were
+    };
+
     std::string path_;
     std::string colorSpace_;  // "auto" or an OCIO colour space name
-    // Set by prepare(), read by compute(): the engine runs prepare before any tile of this node
-    // and renders of one graph one after another, so no lock is needed.
-    std::optional<ImageBuffer> pixels_;
+    // Per render, set by prepare() (which the engine runs before any tile of this node).
+    std::unique_ptr<OIIO::ImageInput> file_;
+    Box2i window_;
+    ColorChannels channels_;
+    std::string sourceColorSpace_;
+    bool wholeFile_ = false;
+    mutable std::mutex mutex_;
+    mutable std::map<int, Band> bands_;  // by first row
 };
 
 }  // namespace

@@ -73,6 +73,16 @@ void ScatterOp::resolveChannels(const ImageInfo& input, const std::vector<std::s
 
 Box2i ScatterOp::inputRegion(size_t, const Box2i& tile) const { return tile.padded(maxReach()); }
 
+void ScatterOp::scanInput(PrepareContext& ctx, size_t slot, const std::function<void(const float* pixel)>& visit) {
+    constexpr int kBandRows = 256;
+    const Box2i window = ctx.inputInfo(slot).dataWindow;
+    for (int y = window.y0; y < window.y1; y += kBandRows) {
+        const ImageBuffer band = ctx.input(slot, {window.x0, y, window.x1, std::min(y + kBandRows, window.y1)});
+        const size_t stride = size_t(band.channels());
+        for (size_t i = 0; i < band.pixelCount(); ++i) visit(band.data() + i * stride);
+    }
+}
+
 // Channel layout of the accumulators: the scattered channels, then the coverage weight when the
 // result is normalised, then (with occlusion layers) the light coverage sum of 1 / stain area.
 struct ScatterOp::Layout {
@@ -82,8 +92,26 @@ struct ScatterOp::Layout {
     int opacity = -1;  // index of the light coverage channel, -1 without layers
 };
 
+ScatterOp::SourceGroups ScatterOp::groupSources(const StainField& field, const Box2i& tile) {
+    constexpr int kShifts = StainField::kMaxScaleShift + 1;
+    SourceGroups groups(size_t(field.layers * kShifts));
+    size_t i = 0;
+    for (int y = field.region.y0; y < field.region.y1; ++y)
+        for (int x = field.region.x0; x < field.region.x1; ++x, ++i) {
+            const Stain& stain = *field.perPixel[i];
+            if (stain.spans.empty()) continue;
+            const int shift = field.scaleShift.empty() ? 0 : field.scaleShift[i];
+            // A coarse stain lands up to a cell away and is read back bilinearly: 2 cells more.
+            const int reach = shift == 0 ? stain.reach : (stain.reach + 2) << shift;
+            if (intersect(Box2i{x, y, x + 1, y + 1}.padded(reach), tile).empty()) continue;
+            const int layer = field.layers > 1 ? field.layer[i] : 0;
+            groups[size_t(layer * kShifts + shift)].push_back(uint32_t(i));
+        }
+    return groups;
+}
+
 std::vector<float> ScatterOp::accumulate(const StainField& field, const ImageBuffer& src, const Box2i& box, int shift,
-                                         int layer, const Layout& layout) const {
+                                         const std::vector<uint32_t>& sources, const Layout& layout) const {
     std::vector<float> values(static_cast<size_t>(layout.accumulated));
     // Energy mode spreads a pixel's light over its stain instead of repeating it everywhere; a
     // coarse cell stands for 4^shift pixels.
@@ -94,16 +122,14 @@ std::vector<float> ScatterOp::accumulate(const StainField& field, const ImageBuf
         if (layout.normalise) values[layout.scattered] = share;
         if (layout.opacity >= 0) values[size_t(layout.opacity)] = float(1.0 / (stain.weightSum * double(1 << (2 * shift))));
     };
+    const int width = field.region.width();
     auto forEachSource = [&](auto splat) {
-        size_t i = 0;
-        for (int y = field.region.y0; y < field.region.y1; ++y)
-            for (int x = field.region.x0; x < field.region.x1; ++x, ++i) {
-                const Stain& stain = *field.perPixel[i];
-                if (stain.spans.empty() || (field.scaleShift.empty() ? 0 : field.scaleShift[i]) != shift) continue;
-                if (field.layers > 1 && field.layer[i] != layer) continue;
-                sourceValues(src.pixel(x, y), stain);
-                splat(x >> shift, y >> shift, stain);  // arithmetic shift: floor, negative coordinates too
-            }
+        for (uint32_t i : sources) {
+            const int x = field.region.x0 + int(i) % width, y = field.region.y0 + int(i) / width;
+            const Stain& stain = *field.perPixel[i];
+            sourceValues(src.pixel(x, y), stain);
+            splat(x >> shift, y >> shift, stain);  // arithmetic shift: floor, negative coordinates too
+        }
     };
     const size_t nacc = size_t(layout.accumulated);
     std::vector<float> sums(size_t(box.area()) * nacc);
@@ -164,12 +190,14 @@ void addUpsampled(std::vector<float>& sums, const Box2i& tile, const std::vector
 }  // namespace
 
 std::vector<float> ScatterOp::accumulateLayer(const StainField& field, const ImageBuffer& src, const Box2i& tile,
-                                              int layer, const Layout& layout) const {
-    std::vector<float> sums = accumulate(field, src, tile, 0, layer, layout);
-    for (int shift = 1; shift <= StainField::kMaxScaleShift; ++shift) {
-        if (std::find(field.scaleShift.begin(), field.scaleShift.end(), uint8_t(shift)) == field.scaleShift.end()) continue;
+                                              const SourceGroups& groups, int layer, const Layout& layout) const {
+    constexpr int kShifts = StainField::kMaxScaleShift + 1;
+    std::vector<float> sums = accumulate(field, src, tile, 0, groups[size_t(layer * kShifts)], layout);
+    for (int shift = 1; shift < kShifts; ++shift) {
+        const std::vector<uint32_t>& sources = groups[size_t(layer * kShifts + shift)];
+        if (sources.empty()) continue;
         const Box2i coarse = coarseBox(tile, shift);
-        addUpsampled(sums, tile, accumulate(field, src, coarse, shift, layer, layout), coarse, shift,
+        addUpsampled(sums, tile, accumulate(field, src, coarse, shift, sources, layout), coarse, shift,
                      size_t(layout.accumulated));
     }
     return sums;
@@ -208,9 +236,10 @@ void ScatterOp::compute(TileContext& ctx) const {
     if (field.layers > 1) layout.opacity = layout.accumulated++;
     const size_t nlayer = size_t(layout.accumulated);  // of one layer's sums
 
+    const SourceGroups groups = groupSources(field, tile);
     std::vector<float> sums;
     if (field.layers <= 1) {
-        sums = accumulateLayer(field, src, tile, 0, layout);
+        sums = accumulateLayer(field, src, tile, groups, 0, layout);
     } else {
         // Front to back: each layer adds what its visibility lets through, then hides what is
         // behind it by its opacity. The order and arithmetic per pixel are fixed: tiling cannot
@@ -218,8 +247,13 @@ void ScatterOp::compute(TileContext& ctx) const {
         const size_t pixels = size_t(tile.area());
         sums.assign(pixels * nacc, 0.0f);
         std::vector<float> visibility(pixels, 1.0f);
+        constexpr int kShifts = StainField::kMaxScaleShift + 1;
         for (int layer = field.layers - 1; layer >= 0; --layer) {
-            const std::vector<float> part = accumulateLayer(field, src, tile, layer, layout);
+            // A layer no source of reaches this tile adds nothing and hides nothing.
+            bool reached = false;
+            for (int shift = 0; shift < kShifts; ++shift) reached |= !groups[size_t(layer * kShifts + shift)].empty();
+            if (!reached) continue;
+            const std::vector<float> part = accumulateLayer(field, src, tile, groups, layer, layout);
             for (size_t p = 0; p < pixels; ++p) {
                 const float* a = part.data() + p * nlayer;
                 float* r = sums.data() + p * nacc;

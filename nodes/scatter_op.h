@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,10 @@ public:
 protected:
     const std::string& quality() const { return quality_; }
 
+    // Whole-frame analysis in prepare(): visits every pixel (all channels) of an input's data
+    // window, a band of rows at a time, so no second full frame is held.
+    static void scanInput(PrepareContext& ctx, size_t slot, const std::function<void(const float* pixel)>& visit);
+
     // Called by the op's prepare(): decides which channels are scattered (every channel of a
     // film-space image that ToFilmSpace weighted; on ordinary images every channel but
     // `keepChannels`, which pass through like Z).
@@ -82,13 +87,16 @@ protected:
 
 private:
     struct Layout;
-    // Scatters the sources of `field` whose scale shift is `shift` (and, with layers, whose layer
-    // is `layer`) into `box` (a box of that resolution's grid); returns the sums, nacc floats per pixel.
+    // Indices (into field.perPixel) of the sources that reach the tile, per (layer, scale shift).
+    using SourceGroups = std::vector<std::vector<uint32_t>>;
+    static SourceGroups groupSources(const StainField& field, const Box2i& tile);
+    // Scatters `sources` (all of scale shift `shift`) into `box`, a box of that resolution's
+    // grid; returns the sums, layout.accumulated floats per pixel.
     std::vector<float> accumulate(const StainField& field, const ImageBuffer& src, const Box2i& box, int shift,
-                                  int layer, const Layout& layout) const;
+                                  const std::vector<uint32_t>& sources, const Layout& layout) const;
     // All resolutions of one layer, upsampled and added: sums over the tile.
-    std::vector<float> accumulateLayer(const StainField& field, const ImageBuffer& src, const Box2i& tile, int layer,
-                                       const Layout& layout) const;
+    std::vector<float> accumulateLayer(const StainField& field, const ImageBuffer& src, const Box2i& tile,
+                                       const SourceGroups& groups, int layer, const Layout& layout) const;
 
     OrdinaryInput ordinary_;
     bool energy_ = false;

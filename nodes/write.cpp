@@ -174,9 +174,9 @@ public:
     void compute(TileContext& ctx) const override { ctx.forwardInput(0); }
     bool isOutput() const override { return true; }
 
-    void writeOutput(const ImageBuffer& image, const ImageInfo& info) const override {
+    void writeOutput(ImageBuffer image, const ImageInfo& info) const override {
         const FileLayout layout = fileLayout(image, info);
-        const ImageBuffer pixels = filePixels(image, layout, info);
+        const ImageBuffer pixels = filePixels(std::move(image), layout, info);
         try {
             if (!path_.parent_path().empty()) fs::create_directories(path_.parent_path());
             TemporaryFile temporary(path_);
@@ -276,9 +276,12 @@ private:
 
     // The file's channels over the file's region, in the file's colour space, with alpha as the
     // format stores it.
-    ImageBuffer filePixels(const ImageBuffer& image, const FileLayout& layout,
-                           const ImageInfo& info) const {
-        ImageBuffer pixels = selectPixels(image, layout.sources, layout.region);
+    ImageBuffer filePixels(ImageBuffer image, const FileLayout& layout, const ImageInfo& info) const {
+        // The image itself when the file takes all its channels in order over its box: a 4K
+        // frame is not copied just to be written.
+        bool allChannels = int(layout.sources.size()) == image.channels() && layout.region == image.box();
+        for (size_t c = 0; allChannels && c < layout.sources.size(); ++c) allChannels = layout.sources[c] == int(c);
+        ImageBuffer pixels = allChannels ? std::move(image) : selectPixels(image, layout.sources, layout.region);
         ImageInfo described;
         described.channels = layout.names;
         const ColorChannels colour = ColorChannels::of(described);

@@ -5,20 +5,26 @@ Renders deterministic test frames through ToFilmSpace -> Defocus -> FromFilmSpac
 float, compression none) at every quality level and a few stain sizes, times the Defocus node and
 compares each result with `quality: exact`:
 
-  frame           the test frame (generated here with numpy from a fixed seed)
+  frame           the test frame: `highlights` (generated here with numpy from a fixed seed) or
+                  `city` (the examples' plate, from scripts/make_example_plate.py)
   max_diameter    the largest stain diameter in px (the depth -> diameter curve is scaled to it)
   quality         exact | reference | multires | preview, and levels16 / levels32 (= exact with
                   `levels: 16` / `levels: 32` instead of the paper's 256 precomputed stains)
-  seconds         CPU seconds spent in the Defocus node's own code, summed over all threads
-                  (the node's "seconds" in --stats)
+  seconds         CPU seconds of the Defocus node, summed over the threads: the render's process
+                  CPU time minus that of the same render without the Defocus node
   speedup_vs_exact  exact's seconds / this row's seconds
   psnr_db         PSNR against exact on tonemapped RGB, x / (1 + x) per channel (peak 1)
   ssim            SSIM against exact on the same tonemapped RGB (Gaussian window, sigma 1.5,
                   11 taps, K1 0.01, K2 0.03; mean over R, G, B and the pixels whose window fits)
   bokeh_iou       intersection over union of the highlight masks (linear Rec.709 luminance > 1)
                   against exact's, since PSNR hides shape errors
+  node_seconds    the Defocus node's "seconds" in --stats (thread time by a steady clock, so it
+                  also counts time the threads wait for a core on a busy machine)
   wall_seconds    wall-clock seconds of the whole render (read, film space, defocus, write)
+  process_cpu_seconds  user + system CPU seconds of the whole filmcomp process
+  runs            timing runs; every time column is the minimum over them
   threads         worker threads (all cores)
+  occlusion       Defocus's `occlusion` (false: the paper's model; n/a: the CLI has none)
   note            why a row has no numbers (skipped), or the largest deviation of reference
 
 Writes accuracy_vs_time.csv, .png (speed-up against PSNR, one line per diameter) and .md (the
@@ -59,18 +65,27 @@ QUALITIES = {
     "levels16": {"levels": 16},
     "levels32": {"levels": 32},
 }
-FULL = {"frames": ["highlights", "city"], "width": 2048, "height": 1080, "diameters": [16, 64, 128],
-        "qualities": list(QUALITIES), "repeats": 3}
-QUICK = {"frames": ["highlights"], "width": 512, "height": 270, "diameters": [16, 32],
-         "qualities": ["exact", "multires", "preview", "reference"], "repeats": 1}
+# A run is a list of jobs: (frame, occlusion, diameters, qualities). occlusion False is the paper's
+# model (all light mixes), which the quality levels approximate; True is Defocus's occlusion layers
+# (when the CLI has them), measured on a few rows to show how they change the cost.
+FULL = {"width": 2048, "height": 1080, "repeats": 3, "jobs": [
+    ("highlights", False, [16, 64, 128], list(QUALITIES)),
+    ("city", False, [16, 64, 128], list(QUALITIES)),
+    ("highlights", True, [64, 128], ["exact", "multires", "preview"]),
+]}
+QUICK = {"width": 512, "height": 270, "repeats": 1, "jobs": [
+    ("highlights", False, [16, 32], ["exact", "multires", "preview", "reference"]),
+]}
 # A reference render estimated to take longer than this (wall seconds) is skipped.
 REFERENCE_BUDGET = 120.0
+# Timing runs are repeated until the two fastest agree to this ratio (see run()).
+STABLE = 1.10
 HIGHLIGHT = 1.0  # linear luminance above which a pixel belongs to a highlight (bokeh) mask
 # The PSNR floors tests/quality/test_quality_levels.cpp enforces on its small frames (dB).
-TEST_FLOORS = {"multires": 38.0, "preview": 28.0, "levels16": 30.0}
+TEST_FLOORS = {"multires": 16.5, "preview": 10.5, "levels16": 18.0}
 
 COLUMNS = ["frame", "max_diameter", "quality", "seconds", "speedup_vs_exact", "psnr_db", "ssim", "bokeh_iou",
-           "wall_seconds", "process_cpu_seconds", "threads", "note"]
+           "node_seconds", "wall_seconds", "process_cpu_seconds", "runs", "threads", "occlusion", "note"]
 
 
 # ---- The test frame --------------------------------------------------------------------------
@@ -241,13 +256,16 @@ def yaml_value(v):
 
 
 def write_scene(path, plate, out, curve):
+    """Read -> ToFilmSpace -> Defocus (`curve`) -> FromFilmSpace -> Write; without Defocus when
+    curve is None (the baseline whose CPU time is subtracted)."""
     with open(path, "w") as f:
         f.write("filmcomp: 1\nnodes:\n")
         f.write("  - {id: plate, type: Read, file: %s}\n" % yaml_value(plate))
         f.write("  - {id: film, type: ToFilmSpace, in: plate, curve: {gamma: 2.2}}\n")
-        f.write("  - {id: blur, type: Defocus, in: film, curve: {points: %s}, aperture: {blades: 6, rotation: 15, roundness: 0.2}}\n"
-                % yaml_value(curve))
-        f.write("  - {id: back, type: FromFilmSpace, in: blur}\n")
+        if curve is not None:
+            f.write("  - {id: blur, type: Defocus, in: film, curve: {points: %s}, aperture: {blades: 6, rotation: 15, "
+                    "roundness: 0.2}}\n" % yaml_value(curve))
+        f.write("  - {id: back, type: FromFilmSpace, in: %s}\n" % ("film" if curve is None else "blur"))
         f.write("  - {id: exr, type: Write, in: back, file: %s, bits: float, compression: none}\n" % yaml_value(out))
 
 
@@ -269,7 +287,7 @@ def render(cli, scene, out_exr, overrides, threads, tile_size):
         st = json.load(f)
     os.remove(stats)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return st["nodes"]["blur"]["seconds"], wall, cpu
+    return st["nodes"].get("blur", {}).get("seconds", 0.0), wall, cpu
 
 
 # ---- The run ---------------------------------------------------------------------------------
@@ -287,6 +305,16 @@ def machine():
     return cpu, os.cpu_count() or 1
 
 
+def revision():
+    """The source revision the run measured (git describe; '-dirty' with uncommitted changes)."""
+    try:
+        out = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"], stdout=subprocess.PIPE,
+                             stderr=subprocess.DEVNULL, text=True)
+        return out.stdout.strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
 def load_average():
     try:
         return os.getloadavg()[0]
@@ -294,21 +322,44 @@ def load_average():
         return float("nan")
 
 
+def defocus_params(cli):
+    """The Defocus parameter names this CLI knows (from `filmcomp nodes`)."""
+    text = subprocess.run([cli, "nodes"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, check=True).stdout
+    names, inside = set(), False
+    for line in text.splitlines():
+        if line and not line[0].isspace():
+            inside = line.strip() == "Defocus"
+        elif inside and line.startswith("    ") and line.strip():
+            names.add(line.split()[0])
+    return names
+
+
 def run(cfg, cli, threads, tile_size, repeats, work, log):
-    """Renders every (frame, diameter, quality); returns the rows (dicts keyed by COLUMNS)."""
-    rows = []
-    for frame in cfg["frames"]:
+    """Renders every job's (frame, diameter, quality); returns the rows (dicts keyed by COLUMNS)."""
+    has_occlusion = "occlusion" in defocus_params(cli)
+    rows, plates = [], {}
+    baseline = {}  # frame -> process CPU seconds of the same render without Defocus
+    for frame, occlusion, diameters, qualities in cfg["jobs"]:
+        if occlusion and not has_occlusion:
+            log("%s: this CLI's Defocus has no occlusion; those rows are left out" % frame)
+            continue
         make, curve, _ = FRAMES[frame]
-        rgb, z = make(cfg["width"], cfg["height"]) if frame == "highlights" else make()
-        plate = os.path.join(work, frame + ".exr")
-        write_plate(plate, rgb, z)
+        if frame not in plates:
+            rgb, z = make(cfg["width"], cfg["height"]) if frame == "highlights" else make()
+            plates[frame] = os.path.join(work, frame + ".exr")
+            write_plate(plates[frame], rgb, z)
+        extra = {"occlusion": "true" if occlusion else "false"} if has_occlusion else {}
+        occ = extra.get("occlusion", "n/a")
         reference_wall = {}  # diameter -> wall seconds of the reference render
-        for d in cfg["diameters"]:
+        for d in diameters:
             scene = os.path.join(work, "%s_%d.yaml" % (frame, d))
-            write_scene(scene, plate, os.path.join(work, "unused.exr"), curve(d))
-            qualities = ["exact"] + [q for q in cfg["qualities"] if q != "exact"]
-            here = {q: {"frame": frame, "max_diameter": d, "quality": q, "threads": threads, "note": ""} for q in qualities}
+            write_scene(scene, plates[frame], os.path.join(work, "unused.exr"), curve(d))
+            qualities = ["exact"] + [q for q in qualities if q != "exact"]
+            here = {q: {"frame": frame, "max_diameter": d, "quality": q, "threads": threads, "occlusion": occ,
+                        "note": ""} for q in qualities}
             times = {q: [] for q in qualities}
+            params = {q: dict(QUALITIES[q], **extra) for q in qualities}
+            tag = "%-10s %-5s %4d" % (frame, occ, d)
             exact = None
             for q in qualities:
                 row = here[q]
@@ -319,10 +370,10 @@ def run(cfg, cli, threads, tile_size, repeats, work, log):
                     if estimate > REFERENCE_BUDGET:
                         row["note"] = "skipped: estimated %.0f s wall (%.1f s at %d px, times the area)" % (
                             estimate, reference_wall[known], known)
-                        log("%-10s %4d %-9s %s" % (frame, d, q, row["note"]))
+                        log("%s %-9s %s" % (tag, q, row["note"]))
                         continue
                 out = os.path.join(work, "%s_%d_%s.exr" % (frame, d, q))
-                times[q].append(render(cli, scene, out, QUALITIES[q], threads, tile_size))
+                times[q].append(render(cli, scene, out, params[q], threads, tile_size))
                 if q == "reference":
                     reference_wall[d] = times[q][0][1]
                 img = read_rgb(out)
@@ -335,24 +386,49 @@ def run(cfg, cli, threads, tile_size, repeats, work, log):
                 if q == "reference":
                     rel = np.abs(img - exact) / np.maximum(np.abs(exact), 1e-6)
                     row["note"] = "one run; max relative difference to exact %.2g" % float(rel.max())
-            # More timing runs, interleaved so that other load on the machine hits every level alike;
-            # the minimum is the least disturbed. Reference is timed once.
+            # More timing runs, interleaved so that other load on the machine hits every level alike,
+            # each round with a run of the pass-through baseline. The minimum is the least disturbed
+            # run. Then, while the two lowest CPU times of a level differ by more than STABLE, more
+            # rounds of those levels (up to 3x the runs). Reference: one run.
+            def again(q):
+                out = os.path.join(work, "%s_%d_%s.exr" % (frame, d, q))
+                times[q].append(render(cli, scene, out, params[q], threads, tile_size))
+                os.remove(out)
+
+            def base():
+                out = os.path.join(work, "%s_baseline.exr" % frame)
+                baseline.setdefault(frame, []).append(render(cli, base_scene, out, {}, threads, tile_size)[2])
+                os.remove(out)
+
+            base_scene = os.path.join(work, "%s_baseline.yaml" % frame)
+            write_scene(base_scene, plates[frame], os.path.join(work, "unused.exr"), None)
+            timed = [q for q in qualities if q != "reference" and times[q]]
+            base()
             for _ in range(repeats - 1):
-                for q in qualities:
-                    if q != "reference" and times[q]:
-                        out = os.path.join(work, "%s_%d_%s.exr" % (frame, d, q))
-                        times[q].append(render(cli, scene, out, QUALITIES[q], threads, tile_size))
-                        os.remove(out)
+                for q in timed:
+                    again(q)
+                base()
+            cpu_of = lambda q: sorted(t[2] for t in times[q])
+            unstable = lambda q: len(times[q]) < 2 or cpu_of(q)[1] > STABLE * cpu_of(q)[0]
+            for _ in range(2 * repeats):
+                todo = [q for q in timed if unstable(q)]
+                if not todo or repeats < 2:
+                    break
+                for q in todo:
+                    again(q)
+                base()
+            floor = min(baseline[frame])
             for q in qualities:
                 if times[q]:
                     node, wall, cpu = (min(t[i] for t in times[q]) for i in range(3))
-                    here[q].update(seconds=node, wall_seconds=wall, process_cpu_seconds=cpu)
-                    log("%-10s %4d %-9s %8.2f s in Defocus %7.2f s wall %7.2f s process CPU (min of %d)"
-                        % (frame, d, q, node, wall, cpu, len(times[q])))
+                    here[q].update(seconds=max(cpu - floor, 1e-3), node_seconds=node, wall_seconds=wall,
+                                   process_cpu_seconds=cpu, runs=len(times[q]))
+                    log("%s %-9s %7.2f s Defocus CPU (%.2f - %.2f without it), %.2f s node, %.2f s wall; runs: %s"
+                        % (tag, q, cpu - floor, cpu, floor, node, wall,
+                           " ".join("%.2f/%.2f" % (t[2], t[0]) for t in times[q])))
             for q in qualities:
                 if "seconds" in here[q]:
-                    s = here[q]["seconds"]
-                    here[q]["speedup_vs_exact"] = here["exact"]["seconds"] / s if s > 0 else math.inf
+                    here[q]["speedup_vs_exact"] = here["exact"]["seconds"] / here[q]["seconds"]
                 rows.append(here[q])
     return rows
 
@@ -364,7 +440,7 @@ def fmt(v, key):
         return v
     if isinstance(v, float) and math.isinf(v):
         return "inf"
-    if key in ("seconds", "wall_seconds", "process_cpu_seconds"):
+    if key in ("seconds", "node_seconds", "wall_seconds", "process_cpu_seconds"):
         return "%.3f" % v
     if key in ("speedup_vs_exact", "psnr_db"):
         return "%.2f" % v
@@ -393,100 +469,206 @@ def table_lines(rows, markdown):
     return [line(keys)] + [line(c) for c in cells]
 
 
+def groups(rows):
+    """(frame, occlusion) in the order of the rows."""
+    return list(dict.fromkeys((r["frame"], r["occlusion"]) for r in rows))
+
+
+def group_name(frame, occlusion):
+    return frame + (", occlusion on" if occlusion == "true" else "")
+
+
 def plot(path, rows):
+    """Speed-up against PSNR: a panel per frame, a line per diameter (dotted: occlusion on)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter
 
     done = [r for r in rows if "seconds" in r]
     finite = [r["psnr_db"] for r in done if math.isfinite(r["psnr_db"])]
-    inf_x = math.ceil((max(finite) if finite else 60.0) / 5.0) * 5.0 + 10.0  # where PSNR inf is drawn
+    inf_x = math.ceil((max(finite) if finite else 60.0) / 5.0) * 5.0 + 8.0  # where PSNR inf is drawn
+    lo = math.floor((min(finite) if finite else 0) - 2)
     frames = list(dict.fromkeys(r["frame"] for r in done))
     diameters = sorted({r["max_diameter"] for r in done})
     colours = dict(zip(diameters, ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]))
-    styles = dict(zip(frames, [("o", "-"), ("s", "--"), ("^", ":")]))
-    fig, ax = plt.subplots(figsize=(11, 6.8), dpi=110)
-    for frame in frames:
-        for d in diameters:
-            pts = [r for r in done if r["frame"] == frame and r["max_diameter"] == d]
-            if not pts:
-                continue
-            x_of = lambda r: r["psnr_db"] if math.isfinite(r["psnr_db"]) else inf_x
-            pts.sort(key=x_of)
-            xs, ys = [x_of(r) for r in pts], [r["speedup_vs_exact"] for r in pts]
-            marker, ls = styles[frame]
-            label = "%s, max diameter %d px" % (frame, d) if len(frames) > 1 else "max diameter %d px" % d
-            ax.plot(xs, ys, marker=marker, ls=ls, color=colours[d], label=label)
-            for r, x, y in zip(pts, xs, ys):
-                if math.isinf(r["psnr_db"]) and r["quality"] != "exact":
-                    text = r["quality"] + " (= exact)"
-                else:
-                    text = r["quality"]
-                ax.annotate(text, (x, y), textcoords="offset points", xytext=(5, 3), fontsize=7.5, color=colours[d])
-    ax.set_yscale("log")
-    ax.set_xlabel("PSNR against exact, dB (tonemapped RGB x/(1+x)); inf: identical to exact")
-    ax.set_ylabel("speed-up of the Defocus node over exact")
-    ticks = [t for t in ax.get_xticks() if ax.get_xlim()[0] <= t < inf_x - 4]
-    ax.set_xticks(ticks + [inf_x])
-    ax.set_xticklabels(["%g" % t for t in ticks] + ["inf"])
-    ax.axhline(1.0, color="0.6", lw=0.8, zorder=0)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.set_title("Defocus: what accuracy costs in time (up and right is better)")
-    ax.legend(fontsize=8, loc="upper left")
+    x_of = lambda r: r["psnr_db"] if math.isfinite(r["psnr_db"]) else inf_x
+    fig, axes = plt.subplots(1, len(frames), figsize=(7.2 * len(frames), 6.6), dpi=100, sharey=True, squeeze=False)
+    for ax, frame in zip(axes[0], frames):
+        for occlusion in dict.fromkeys(r["occlusion"] for r in done if r["frame"] == frame):
+            layered = occlusion == "true"
+            for d in diameters:
+                pts = [r for r in done if r["frame"] == frame and r["occlusion"] == occlusion and r["max_diameter"] == d]
+                if not pts:
+                    continue
+                # The line joins the levels one would choose between; reference (an oracle with
+                # exact's image) is a lone hollow point.
+                line = sorted((r for r in pts if r["quality"] != "reference"), key=x_of)
+                ax.plot([x_of(r) for r in line], [r["speedup_vs_exact"] for r in line], marker="s" if layered else "o",
+                        ls=":" if layered else "-", color=colours[d], alpha=0.65 if layered else 0.95,
+                        label="%d px%s" % (d, ", occlusion on" if layered else ""))
+                for r in pts:
+                    if r["quality"] == "reference":
+                        ax.plot([x_of(r)], [r["speedup_vs_exact"]], marker="o", ls="none", color=colours[d], mfc="none")
+                # Points at the same place (exact, and multires below 32 px) share one label.
+                at = {}
+                for r in pts:
+                    if layered and r["quality"] == "exact":
+                        continue  # the same place as the paper model's exact
+                    key = (round(x_of(r), 1), round(math.log10(r["speedup_vs_exact"]), 2))
+                    at.setdefault(key, []).append(r["quality"])
+                for (x, ly), names in at.items():
+                    ax.annotate("/".join(names), (x, 10 ** ly), textcoords="offset points", xytext=(5, 3),
+                                fontsize=7, color=colours[d], alpha=0.8 if layered else 1.0)
+        ax.set_yscale("log")
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: "%gx" % v))
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: "%gx" % v if ("%e" % v)[0] in "25" else ""))
+        ax.tick_params(axis="y", which="minor", labelsize=7)
+        ax.set_xlim(lo, inf_x + 9)
+        ticks = list(range(int(math.ceil(lo / 5.0)) * 5, int(inf_x) - 4, 5))
+        ax.set_xticks(ticks + [inf_x])
+        ax.set_xticklabels(["%g" % t for t in ticks] + ["inf"])
+        ax.axhline(1.0, color="0.6", lw=0.8, zorder=0)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_title("frame `%s`" % frame, fontsize=10)
+        ax.set_xlabel("PSNR against exact, dB (tonemapped x/(1+x)); inf = identical")
+        ax.legend(fontsize=7.5, loc="lower left", title="max stain diameter", title_fontsize=7.5)
+    axes[0][0].set_ylabel("speed-up of the Defocus node over exact")
+    fig.suptitle("Defocus quality levels: what accuracy costs in time (up and right is better; hollow: reference)",
+                 fontsize=11)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
 
 
-def _series(rows, frame, q, key, unit="", digits=1):
-    """'a at 16 px, b at 64 px, ...' for one frame and level."""
+def _series(rows, group, q, key, unit="", digits=1):
+    """'a at 16 px, b at 64 px, ...' for one (frame, occlusion) group and level."""
     out = []
     for r in rows:
-        if r["frame"] == frame and r["quality"] == q and "seconds" in r:
+        if (r["frame"], r["occlusion"]) == group and r["quality"] == q and "seconds" in r:
             v = r[key]
             text = "inf" if math.isinf(v) else ("%.*f%s" % (digits, v, unit))
             out.append("%s at %d px" % (text, r["max_diameter"]))
-    return ", ".join(out) if out else "n/a"
+    return ", ".join(out)
 
 
-def advice(rows):
-    """The "which level to pick when" paragraphs, with the measured numbers."""
-    frames = list(dict.fromkeys(r["frame"] for r in rows))
+def measured(rows):
+    """Per group, the numbers behind the advice, one line each."""
     out = []
-    for frame in frames:
-        out.append("*%s*: multires %s speed-up, PSNR %s, bokeh IoU %s; preview %s, PSNR %s, IoU %s; "
-                   "levels16 %s, PSNR %s; levels32 %s, PSNR %s; reference %s."
-                   % (frame, _series(rows, frame, "multires", "speedup_vs_exact", "x"),
-                      _series(rows, frame, "multires", "psnr_db", " dB"),
-                      _series(rows, frame, "multires", "bokeh_iou", "", 2),
-                      _series(rows, frame, "preview", "speedup_vs_exact", "x"),
-                      _series(rows, frame, "preview", "psnr_db", " dB"),
-                      _series(rows, frame, "preview", "bokeh_iou", "", 2),
-                      _series(rows, frame, "levels16", "speedup_vs_exact", "x"),
-                      _series(rows, frame, "levels16", "psnr_db", " dB"),
-                      _series(rows, frame, "levels32", "speedup_vs_exact", "x"),
-                      _series(rows, frame, "levels32", "psnr_db", " dB"),
-                      _series(rows, frame, "reference", "speedup_vs_exact", "x", 2)))
+    for g in groups(rows):
+        parts = []
+        for q, what in (("multires", "multires"), ("preview", "preview"), ("levels16", "levels16"),
+                        ("levels32", "levels32"), ("reference", "reference")):
+            speed = _series(rows, g, q, "speedup_vs_exact", "x", 2)
+            if not speed:
+                continue
+            text = "%s %s" % (what, speed)
+            if q != "reference":
+                text += "; PSNR %s" % _series(rows, g, q, "psnr_db", " dB")
+            if q in ("multires", "preview"):
+                text += "; bokeh IoU %s" % _series(rows, g, q, "bokeh_iou", "", 2)
+            parts.append(text)
+        out.append("*%s*: %s." % (group_name(*g), ". ".join(parts)))
+    # What occlusion layers cost: exact with them over exact without, per frame and diameter.
+    for frame, occ in groups(rows):
+        if occ != "true":
+            continue
+        ratios = []
+        for r in rows:
+            if r["frame"] == frame and r["occlusion"] == "true" and r["quality"] == "exact" and "seconds" in r:
+                base = next((b for b in rows if b["frame"] == frame and b["occlusion"] == "false" and
+                             b["quality"] == "exact" and b["max_diameter"] == r["max_diameter"] and "seconds" in b), None)
+                if base:
+                    ratios.append("%.1fx at %d px" % (r["seconds"] / base["seconds"], r["max_diameter"]))
+        if ratios:
+            out.append("*%s*: exact with occlusion layers takes %s the time of exact without." % (frame, ", ".join(ratios)))
     return out
 
 
-ADVICE = """\
-- **exact** (the default) for finals. It is the paper's method, and its cost grows only with the stain
-  height, so even 128 px stains take a few seconds per 2K frame here.
-- **reference** is only a test oracle. It gives the same bits as exact at a small fraction of the
-  speed, and the fraction shrinks as stains grow (the cost grows with the stain area).
-- **multires** for large defocus (stains well above 32 px), when a few dB can go. It is bit for bit exact
-  below 32 px, so it buys nothing there (any difference in those rows is timing noise). Above 32 px it
-  scatters coarse stains: the bokeh come out with 2 to 4 px stair-stepped edges, grown by up to one
-  coarse cell, because film space lets any partial coverage of a bright light win over the dark around it
-  (see the IoU). Use it where those edges do not show, e.g. on soft backgrounds, or for temp renders.
-- **preview** for interactive look-development and framing, never for finals. It is the
-  fastest at large stains, but its bokeh are visibly blocky (16 to 19 dB at 64 px and more).
-  At small stains it gains little or nothing over exact.
-- **levels**: keep the paper's 256. Fewer levels make no render faster, because the cost is set by
-  the stain sizes and not by how many precomputed stains there are. They only round the sizes more
-  coarsely, which costs accuracy, and more so as stains grow (levels16 and levels32 in the table).
-"""
+def pick_advice(rows):
+    """The "which level to pick when" bullets, with the measured numbers of the paper-model rows."""
+    done = [r for r in rows if "seconds" in r and r["occlusion"] != "true"]
+    frames = list(dict.fromkeys(r["frame"] for r in done))
+    ds = sorted({r["max_diameter"] for r in done})
+    if not done or not ds:
+        return []
+    small, large = ds[0], ds[-1]
+
+    def get(frame, d, q):
+        return next((r for r in done if r["frame"] == frame and r["max_diameter"] == d and r["quality"] == q), None)
+
+    def span(q, key, d, fmt_, reverse=False):
+        """The range of `key` over the frames at diameter d, e.g. '1.3x to 1.6x'."""
+        vals = [get(f, d, q)[key] for f in frames if get(f, d, q)]
+        if not vals:
+            return "n/a"
+        lo, hi = min(vals), max(vals)
+        text = lambda v: "inf" if math.isinf(v) else fmt_ % v
+        return text(lo) if text(lo) == text(hi) else "%s to %s" % (text(lo), text(hi))
+
+    x, db, iou = "%.2fx", "%.1f dB", "%.2f"
+    out = []
+    f0 = frames[0]
+    e_small, e_large = get(f0, small, "exact"), get(f0, large, "exact")
+    r_small, r_large = get(f0, small, "reference"), get(f0, large, "reference")
+    growth = ""
+    if e_small and e_large and large > small:
+        growth = (" On `%s`, going from %d to %d px stains (%.0fx the area) takes Defocus from %.2f to %.2f s (%.1fx)"
+                  % (f0, small, large, (large / small) ** 2, e_small["seconds"], e_large["seconds"],
+                     e_large["seconds"] / e_small["seconds"]))
+        if r_small and r_large:
+            growth += ", and reference from %.2f to %.2f s (%.0fx)" % (
+                r_small["seconds"], r_large["seconds"], r_large["seconds"] / r_small["seconds"])
+        growth += "."
+    out.append("**exact** (the default) for finals. It is the paper's method, and its cost grows with the stain "
+               "height, not with the area.%s Part of its cost (finding each source's stain, walking its spans) "
+               "does not shrink with the stain size, and that caps what the approximations can gain." % growth)
+    if any(get(f, large, "reference") for f in frames):
+        out.append("**reference** is a test oracle only. It gives exact's image to float rounding (here the same "
+                   "bits) at %s the speed of exact at %d px." % (span("reference", "speedup_vs_exact", large, x), large))
+    out.append("**multires** for large defocus, when a few dB may go. At %d px it gives a speed-up of %s, at %s PSNR "
+               "and a bokeh IoU of %s. Below 32 px it is exact, bit for bit (PSNR %s at %d px), and any speed "
+               "difference there is timing noise. Its coarse bokeh have stair-stepped edges (2 px cells at 1/2, "
+               "4 px at 1/4) and grow by up to about a cell, because in film space any bilinear share of a "
+               "bright light outweighs the dark around it. So it suits soft or busy backgrounds, temp renders "
+               "and large foreground bokeh that nobody inspects edge by edge. It does not suit hero bokeh."
+               % (large, span("multires", "speedup_vs_exact", large, x), span("multires", "psnr_db", large, db),
+                  span("multires", "bokeh_iou", large, iou), span("multires", "psnr_db", small, db), small))
+    best = max((r for r in done if r["max_diameter"] == large and r["quality"] != "exact"),
+               key=lambda r: r["speedup_vs_exact"], default=None)
+    fastest = " the fastest level," if best and best["quality"] == "preview" else ""
+    small_pv = [get(f, small, "preview")["speedup_vs_exact"] for f in frames if get(f, small, "preview")]
+    gain = ("saves nothing" if small_pv and max(small_pv) < 1.1 else "saves little") + " (%s at %d px)" % (
+        span("preview", "speedup_vs_exact", small, x), small)
+    out.append("**preview** for interactive framing and look-development, never for finals. At %d px it is%s "
+               "with a speed-up of %s at %s PSNR and IoU %s. With small stains it %s and still costs accuracy "
+               "(%s, IoU %s). Its bokeh are visibly blocky at every size."
+               % (large, fastest, span("preview", "speedup_vs_exact", large, x), span("preview", "psnr_db", large, db),
+                  span("preview", "bokeh_iou", large, iou), gain,
+                  span("preview", "psnr_db", small, db), span("preview", "bokeh_iou", small, iou)))
+    if any(get(f, large, "levels16") for f in frames):
+        out.append("**levels**: keep the paper's 256. Fewer levels are not faster (levels16 %s and levels32 %s at "
+                   "%d px), because the stain sizes set the cost, not the number of precomputed stains. They only "
+                   "round the sizes more coarsely, and that costs more as the stains grow. levels16 drops from %s "
+                   "at %d px to %s at %d px, levels32 from %s to %s."
+                   % (span("levels16", "speedup_vs_exact", large, x), span("levels32", "speedup_vs_exact", large, x),
+                      large, span("levels16", "psnr_db", small, db), small, span("levels16", "psnr_db", large, db),
+                      large, span("levels32", "psnr_db", small, db), span("levels32", "psnr_db", large, db)))
+    layered = [r for r in rows if "seconds" in r and r["occlusion"] == "true"]
+    if layered:
+        ld = sorted({r["max_diameter"] for r in layered})[-1]
+        lf = layered[0]["frame"]
+        on = next((r for r in layered if r["max_diameter"] == ld and r["quality"] == "exact"), None)
+        off = get(lf, ld, "exact")
+        lm = next((r for r in layered if r["max_diameter"] == ld and r["quality"] == "multires"), None)
+        lp = next((r for r in layered if r["max_diameter"] == ld and r["quality"] == "preview"), None)
+        if on and off and lm and lp:
+            out.append("**occlusion layers** (`occlusion: true`, Defocus's default) cost exact %.1fx its paper-model "
+                       "time on `%s` at %d px. The levels keep their ranking with them: multires %.2fx and preview "
+                       "%.2fx, at %.1f and %.1f dB against exact with layers."
+                       % (on["seconds"] / off["seconds"], lf, ld, lm["speedup_vs_exact"], lp["speedup_vs_exact"],
+                          lm["psnr_db"], lp["psnr_db"]))
+    return ["- " + t for t in out]
 
 
 def write_md(path, rows, cfg, threads, tile_size, repeats, elapsed, loads, quick):
@@ -496,16 +678,19 @@ def write_md(path, rows, cfg, threads, tile_size, repeats, elapsed, loads, quick
     lines = [
         "# Defocus: what accuracy costs in time",
         "",
-        "Made by `scripts/accuracy_vs_time.py%s` on %s: %s, %d cores (`nproc`), %d threads (all cores), tile "
-        "size %d. The whole run took %.0f s. The machine was shared: the 1-minute load average was %.1f at "
-        "the start and %.1f at the end, so the timings are the minimum of %d interleaved runs (reference: one run)."
-        % (" --quick" if quick else "", today, cpu, cores, threads, tile_size, elapsed, loads[0], loads[1], repeats),
+        "Made by `scripts/accuracy_vs_time.py%s` on %s from source revision `%s`: %s, %d cores (`nproc`), "
+        "%d threads (all cores), tile size %d. The whole run took %.0f s. The machine was shared: the 1-minute "
+        "load average was %.1f at the start and %.1f at the end. So each timing is the minimum of at least %d "
+        "interleaved runs, with more runs (up to 3x) until the two fastest agree within %d%%. The `runs` column "
+        "gives the count; reference is run once."
+        % (" --quick" if quick else "", today, revision(), cpu, cores, threads, tile_size, elapsed, loads[0], loads[1],
+           repeats, round((STABLE - 1) * 100)),
         "",
         "Test frames. Each render is Read -> ToFilmSpace (gamma 2.2) -> Defocus (6 blades, rotation 15, "
         "roundness 0.2, binary stains) -> FromFilmSpace -> Write (float EXR, compression none).",
         "",
     ]
-    for frame in cfg["frames"]:
+    for frame in dict.fromkeys(job[0] for job in cfg["jobs"]):
         desc = FRAMES[frame][2] % {"size": "%dx%d" % (cfg["width"], cfg["height"]), "lights": lights} \
             if frame == "highlights" else FRAMES[frame][2]
         lines.append("- `%s`: %s" % (frame, desc))
@@ -513,11 +698,15 @@ def write_md(path, rows, cfg, threads, tile_size, repeats, elapsed, loads, quick
         "",
         "Columns:",
         "",
-        "- `seconds`: time in the Defocus node's own code, summed over the threads (node `blur`'s `seconds` "
-        "in `--stats`). The engine measures it with a steady clock per tile, so it is CPU time only while "
-        "no other process takes the cores. `speedup_vs_exact` is exact's seconds over the row's.",
+        "- `seconds`: CPU seconds of the Defocus node, summed over the threads. It is the render's process "
+        "CPU time (user + system, from `getrusage`) minus that of the same render without the Defocus node "
+        "(Read -> ToFilmSpace -> FromFilmSpace -> Write). `speedup_vs_exact` is exact's seconds over the row's.",
+        "- `node_seconds`: node `blur`'s `seconds` in `--stats`. The engine takes it with a steady clock "
+        "around the node's code on each thread, so on a busy machine it also counts the time the threads wait "
+        "for a core: on this shared machine it varied up to 2.7x between runs while the CPU time stayed "
+        "within a few percent. That is why the speed-ups use `seconds`.",
         "- `wall_seconds`: the whole render, reading and writing included. `process_cpu_seconds`: the CPU "
-        "time of the whole filmcomp process (user + system, from `getrusage`).",
+        "time of the whole filmcomp process. `runs`: how many timing runs the minima are taken over.",
         "- `psnr_db`, `ssim`: against `exact`, on tonemapped RGB x/(1+x) (peak 1). SSIM is the Gaussian-"
         "window SSIM of Wang et al. (11 taps, sigma 1.5, K1 0.01, K2 0.03), averaged over R, G and B.",
         "- `bokeh_iou`: the intersection over union of the highlight masks (linear Rec.709 luminance > %g) "
@@ -526,12 +715,21 @@ def write_md(path, rows, cfg, threads, tile_size, repeats, elapsed, loads, quick
         "precomputed stains. `preview` uses 32 levels of its own.",
         "- `reference` is skipped when the estimate from the previous diameter (scaled by the stain area) "
         "exceeds %.0f s wall. The `note` column says so." % REFERENCE_BUDGET,
+        "- `occlusion`: Defocus's `occlusion` parameter in the row (`n/a`: the CLI has none).",
         "",
     ]
-    lines += table_lines(rows, markdown=True)
+    paper = [r for r in rows if r["occlusion"] != "true"]
+    layered = [r for r in rows if r["occlusion"] == "true"]
+    lines += table_lines(paper, markdown=True)
+    if layered:
+        lines += ["", "### With occlusion layers", "",
+                  "Defocus's `occlusion: true` (16 depth layers, each scattered on its own and composited front "
+                  "to back) is not the paper's model, so the table above turns it off. These rows measure the levels "
+                  "with it on, against exact with it on:", ""]
+        lines += table_lines(layered, markdown=True)
     lines += ["", "![speed-up against PSNR](accuracy_vs_time.png)", "", "## Which level to pick when", ""]
-    lines += [ADVICE, "The measured numbers behind this:", ""]
-    lines += ["- " + a for a in advice(rows)]
+    lines += pick_advice(rows) + ["", "The measured numbers, per frame:", ""]
+    lines += ["- " + a for a in measured(rows)]
     lines += [
         "",
         "## Error bounds the tests enforce",
@@ -540,8 +738,15 @@ def write_md(path, rows, cfg, threads, tile_size, repeats, elapsed, loads, quick
         "texture and a depth ramp up to 48 px, so multires engages) through the Engine API. It fails when "
         "an approximate level falls below its PSNR floor against exact, with the same tonemapped PSNR: "
         + ", ".join("%s >= %g dB" % (q, v) for q, v in TEST_FLOORS.items())
-        + ". `reference` must match `exact` to float rounding. multires and preview must give the same bits "
-        "for every tile size and thread count. Speed is never asserted.",
+        + ". These floors are low because PSNR is harsh on hard-edged bokeh: on those frames a 1 px shift of "
+        "the exact image, or stains 5% too large, already measure 20 to 24 dB. So the tests also check "
+        "what PSNR barely sees. The bokeh of single lights must stay centred on average over the 4 x 4 "
+        "positions on the coarse grid, and within (2^k - 1) / 2 px each. They may grow but never shrink, "
+        "by at most 40% in area, with IoU floors 0.84 (multires, 1/2), 0.86 (1/4) and 0.72 (preview at 40 px). "
+        "A flat image must stay flat, and energy stains must conserve light at every level. "
+        "`reference` must match `exact` to float rounding. multires and preview must give the same bits "
+        "for every tile size and thread count, and under translation by a multiple of 4 px. "
+        "Speed is never asserted.",
         "",
     ]
     with open(path, "w") as f:
@@ -575,7 +780,7 @@ def main():
              (load0, load_average()), args.quick)
     sys.stderr.flush()
     print("\n".join(table_lines(rows, markdown=False)))
-    print("threads %d, tile size %d, min of %d runs, %.1f s" % (args.threads, args.tile_size, repeats, elapsed))
+    print("threads %d, tile size %d, at least %d runs each, %.1f s" % (args.threads, args.tile_size, repeats, elapsed))
 
 
 if __name__ == "__main__":

@@ -61,12 +61,12 @@ status=0
 "$out/fuzz_scene_loader" "$out/corpus" "$out/seeds" \
   -max_total_time="$seconds" -dict="$root/tests/fuzz/scene.dict" -max_len=4096 -timeout=20 \
   -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="$out/artifacts/" "$@" >"$log" 2>&1 || status=$?
-runs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -n 1)"
-took="$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o 'in [0-9]*' | grep -o '[0-9]*' | tail -n 1)"
+runs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -n 1 || true)"
+took="$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o 'in [0-9]*' | grep -o '[0-9]*' | tail -n 1 || true)"
 crashes=0
 if [[ $status -ne 0 ]]; then
   crashes=1
-  grep -E "ERROR|runtime error|SUMMARY|Test unit written|==[0-9]+==" "$log" | head -n 40 >&2 || true
+  grep -E "ERROR|error|runtime error|SUMMARY|Test unit written|==[0-9]+==" "$log" | head -n 40 >&2 || true
 fi
 echo "fuzz: ${runs:-0} executions in ${took:-$seconds} s, $crashes crashes (log: ${log#$root/}, corpus: $(ls "$out/corpus" | wc -l) files)"
 exit $status

@@ -119,9 +119,10 @@ public:
     virtual Box2i inputRegion(size_t /*slot*/, const Box2i& outputTile) const { return outputTile; }
     virtual void compute(TileContext& ctx) const = 0;
 
-    // Sinks (Write): the engine assembles the input's whole data window and hands it over.
+    // Sinks (Write): the engine assembles the input's whole data window and hands it over (by
+    // value: a sink may convert it in place instead of holding a second frame).
     virtual bool isOutput() const { return false; }
-    virtual void writeOutput(const ImageBuffer& /*image*/, const ImageInfo& /*info*/) const {}
+    virtual void writeOutput(ImageBuffer /*image*/, const ImageInfo& /*info*/) const {}
 
     [[noreturn]] void fail(const std::string& message) const { throw Error(message, where_, id_); }
 

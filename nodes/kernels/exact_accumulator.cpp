@@ -192,6 +192,10 @@ void ExactAccumulator::splat(int cx, int cy, const Stain& stain, const float* va
         case 2: return splatSpans<2>(cx, cy, clipColumns, first, last, values);
         case 3: return splatSpans<3>(cx, cy, clipColumns, first, last, values);
         case 4: return splatSpans<4>(cx, cy, clipColumns, first, last, values);
+        // Film RGB + L (+ A), with the coverage channels of normalisation and occlusion.
+        case 5: return splatSpans<5>(cx, cy, clipColumns, first, last, values);
+        case 6: return splatSpans<6>(cx, cy, clipColumns, first, last, values);
+        case 7: return splatSpans<7>(cx, cy, clipColumns, first, last, values);
         default: return splatSpans<0>(cx, cy, clipColumns, first, last, values);
     }
 }

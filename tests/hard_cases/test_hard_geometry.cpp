@@ -275,15 +275,13 @@ TEST(HardCase, DepthEdgeCasesWithACamera) {
     // f 50 mm, f/1.4, focus 2 m, 36 mm sensor, 400 px wide: the far-field limit is
     // f^2 / (N (D - f)) * 1000 / 36 * 400 = 10.17 px. Depth 0 or below (behind the lens), NaN
     // (no depth) and the focus distance itself are sharp; +Inf is the far-field limit; in front
-    // of the focus plane the stain is point-reflected (a 5-blade iris shows it).
+    // of the focus plane the stain is point-reflected (a 5-blade iris shows it). The black
+    // background is at the focus distance: with occlusion (the default) this in-focus wall hides
+    // the blur of every light behind it, and pixels without a usable depth count as farthest.
     TempDir dir;
     const std::vector<DepthCase> cases = {{"0", 0.f}, {"-1", -1.f}, {"-Inf", -kInf}, {"NaN", kNaN}, {"focus", 2.f},
                                           {"+Inf", kInf}, {"1e30", 1e30f}, {"4 m", 4.f}, {"1 m (front)", 1.f}, {"FLT_MAX", FLT_MAX}};
     const std::string p = depthPlate(dir, cases, 2.f);
-    const Scene s = sceneFromText(scene(p, "  - {id: film, type: ToFilmSpace, in: plate}\n"
-                                           "  - {id: blur, type: Defocus, in: film, aperture: {blades: 5, rotation: 90},\n"
-                                           "     camera: {focal_length_mm: 50, fstop: 1.4, focus_distance: 2, sensor_width_mm: 36}}\n"
-                                           "  - {id: out, type: FromFilmSpace, in: blur}\n"));
     const double f = 0.05, D = 2, N = 1.4;
     const double limit = f * f / (N * (D - f)) * 1000 / 36 * 400;
     const kernels::StainBank bank(polygon(5, 90), limit, 256);
@@ -291,18 +289,33 @@ TEST(HardCase, DepthEdgeCasesWithACamera) {
     const auto half = footprint(bank.stain(bank.levelFor(limit * (4 - D) / 4)));
     const std::set<std::pair<int, int>> sharp = {{0, 0}};
     ASSERT_NE(far, reflected(far)) << "the test needs an aperture that is not point-symmetric";
-    const ImageBuffer out = render(s, "out");
-    ASSERT_TRUE(allFiniteColour(out));
-    for (size_t i = 0; i < cases.size(); ++i) {
-        const std::string name = cases[i].name;
-        const auto lit = litAround(out, int(i) * 40 + 20, 20, 19);
-        if (name == "+Inf" || name == "1e30" || name == "FLT_MAX") { EXPECT_EQ(lit, far) << name; }
-        else if (name == "4 m") { EXPECT_EQ(lit, half) << name; }
-        else if (name == "1 m (front)") { EXPECT_EQ(lit, reflected(far)) << name; }
-        else { EXPECT_EQ(lit, sharp) << name; }
-        for (const auto& [dx, dy] : lit) ASSERT_NEAR(out.pixel(int(i) * 40 + 20 + dx, 20 + dy)[0], 2.f, 2e-6f) << name;
-        // Depth is data: it passes through bit for bit, NaN and Inf included.
-        EXPECT_TRUE(sameFloatBits(out.pixel(int(i) * 40 + 20, 20)[3], cases[i].depth)) << name;
+    for (bool occlusion : {false, true}) {
+        const Scene s = sceneFromText(scene(p, "  - {id: film, type: ToFilmSpace, in: plate}\n"
+                                               "  - {id: blur, type: Defocus, in: film, aperture: {blades: 5, rotation: 90},\n"
+                                               "     occlusion: " + std::string(occlusion ? "true" : "false") + ",\n"
+                                               "     camera: {focal_length_mm: 50, fstop: 1.4, focus_distance: 2, sensor_width_mm: 36}}\n"
+                                               "  - {id: out, type: FromFilmSpace, in: blur}\n"));
+        const ImageBuffer out = render(s, "out");
+        ASSERT_TRUE(allFiniteColour(out));
+        for (size_t i = 0; i < cases.size(); ++i) {
+            const std::string name = cases[i].name + std::string(occlusion ? " (occlusion)" : "");
+            const std::string depth = cases[i].name;
+            const auto lit = litAround(out, int(i) * 40 + 20, 20, 19);
+            if (depth == "1 m (front)") {
+                EXPECT_EQ(lit, reflected(far)) << name;
+            } else if (occlusion) {
+                EXPECT_EQ(lit, sharp) << name;  // behind the wall, or sharp anyway
+            } else if (depth == "+Inf" || depth == "1e30" || depth == "FLT_MAX") {
+                EXPECT_EQ(lit, far) << name;
+            } else if (depth == "4 m") {
+                EXPECT_EQ(lit, half) << name;
+            } else {
+                EXPECT_EQ(lit, sharp) << name;
+            }
+            for (const auto& [dx, dy] : lit) ASSERT_NEAR(out.pixel(int(i) * 40 + 20 + dx, 20 + dy)[0], 2.f, 2e-6f) << name;
+            // Depth is data: it passes through bit for bit, NaN and Inf included.
+            EXPECT_TRUE(sameFloatBits(out.pixel(int(i) * 40 + 20, 20)[3], cases[i].depth)) << name;
+        }
     }
 }
 
@@ -313,13 +326,18 @@ TEST(HardCase, DepthEdgeCasesWithACurve) {
     const std::vector<DepthCase> cases = {{"NaN", kNaN}, {"-Inf", -kInf}, {"0", 0.f}, {"-5", -5.f}, {"1", 1.f},
                                           {"5.5", 5.5f}, {"10", 10.f}, {"+Inf", kInf}, {"FLT_MAX", FLT_MAX}};
     const std::string p = depthPlate(dir, cases, kNaN);
+    // With occlusion (the default) too: the background has no depth, so it is the farthest layer
+    // and hides nothing.
     const Scene s = sceneFromText(scene(p, "  - {id: film, type: ToFilmSpace, in: plate}\n"
-                                           "  - {id: blur, type: Defocus, in: film, curve: {points: [[1, 6], [10, 20]]}}\n"
+                                           "  - {id: blur, type: Defocus, in: film, occlusion: false, curve: {points: [[1, 6], [10, 20]]}}\n"
                                            "  - {id: out, type: FromFilmSpace, in: blur}\n"
-                                           "  - {id: plain, type: Defocus, in: plate, curve: {points: [[1, 6], [10, 20]]}}\n"));
+                                           "  - {id: plain, type: Defocus, in: plate, occlusion: false, curve: {points: [[1, 6], [10, 20]]}}\n"
+                                           "  - {id: layered, type: Defocus, in: film, curve: {points: [[1, 6], [10, 20]]}}\n"
+                                           "  - {id: outLayered, type: FromFilmSpace, in: layered}\n"
+                                           "  - {id: plainLayered, type: Defocus, in: plate, curve: {points: [[1, 6], [10, 20]]}}\n"));
     const kernels::StainBank bank(polygon(6), 20, 256);
     auto stainFor = [&](double d) { return footprint(bank.stain(bank.levelFor(d))); };
-    for (const char* id : {"out", "plain"}) {
+    for (const char* id : {"out", "plain", "outLayered", "plainLayered"}) {
         const ImageBuffer out = render(s, id);
         for (size_t i = 0; i < cases.size(); ++i) {
             const std::string name = cases[i].name;

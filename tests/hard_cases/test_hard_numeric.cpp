@@ -124,8 +124,12 @@ TEST(HardCase, DenormalInputsGiveFiniteResults) {
     const float stripes[] = {1e-40f, 1e-44f, std::numeric_limits<float>::denorm_min(), -1e-40f, 0.5f, 1e-40f};
     const int n = 6, w = 30;
     const std::string p = plate(dir, "denormal.exr", n * w, 20, {"R", "G", "B"}, [&](int x, int, int) { return stripes[x / w]; });
-    for (const Op& op : scatterOps(9)) {
-        const Scene s = filmScene(p, op);
+    // Gamma 0.1 keeps the film colour of a denormal non-zero (1e-40^1.1 = 1e-44), so only the
+    // FLT_MIN rule of FromFilmSpace makes such a pixel black instead of a rounding-noise ratio.
+    for (const std::string curve : {"", "curve: {gamma: 0.1}"})
+    for (Op op : scatterOps(9)) {
+        op.name += curve.empty() ? "" : " gamma 0.1";
+        const Scene s = filmScene(p, op, curve);
         const ImageBuffer out = render(s, "out");
         const ImageBuffer plain = render(s, "plain");
         ASSERT_TRUE(allFinite(out)) << op.name;
@@ -142,7 +146,7 @@ TEST(HardCase, DenormalInputsGiveFiniteResults) {
                     if (nearBright) { ASSERT_NEAR(v, 0.5f, 1e-6f) << op.name << " at " << x; }
                     // Ordinary images: an average of the inputs, so within their range.
                     const float q = plain.pixel(x, y)[c];
-                    if (op.name != "Flare") {
+                    if (op.name.rfind("Flare", 0) != 0) {
                         ASSERT_GE(q, -1e-40f * (1 + 1e-3f) - 1.5e-45f) << op.name << " plain at " << x;
                         ASSERT_LE(q, 0.5f * (1 + 1e-6f)) << op.name << " plain at " << x;
                     }

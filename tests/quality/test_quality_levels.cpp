@@ -48,8 +48,10 @@ std::string testFrame(const TempDir& dir, const std::string& name, bool shapes, 
         int x0, y0, x1, y1;
         float rgb[3];
     };
+    // mt19937's numbers are the same everywhere; the distributions of <random> are not, so the
+    // mapping to [a, b) is done here.
     std::mt19937 rng(seed);
-    auto uniform = [&](float a, float b) { return std::uniform_real_distribution<float>(a, b)(rng); };
+    auto uniform = [&](float a, float b) { return a + (b - a) * float(double(rng()) / 4294967296.0); };
     const float palette[6][3] = {{1.f, .55f, .15f}, {1.f, 1.f, .95f}, {1.f, .12f, .08f},
                                  {.2f, .4f, 1.f},   {.2f, 1.f, .35f}, {1.f, .2f, .85f}};
     std::vector<Light> lights;
@@ -146,27 +148,29 @@ TEST(QualityLevels, EnergyStainsConserveLightAtEveryLevel) {
     TempDir dir;
     const std::string plate = dir.file("lights.exr");
     // Lights only well inside, so that no stain (up to 100 px, plus a coarse cell) is clipped.
-    writeExr(plate, 300, 240, {"R", "G", "B", "Z"}, [](int x, int y, int c) {
-        if (c == 3) return 1.f + 9.f * float(x) / 299.f;
+    writeExr(plate, 300, 240, {"R", "G", "B"}, [](int x, int y, int c) {
         const bool inside = x >= 60 && x < 240 && y >= 60 && y < 180;
         return inside && (x * 7 + y * 13) % 53 == 0 ? 5.f + float((x + 2 * y + c) % 9) : 0.f;
     });
-    for (const char* level : {"exact", "multires", "preview", "levels16"}) {
-        Scene s = sceneFromText("filmcomp: 1\nnodes:\n  - {id: plate, type: Read, file: " + plate + "}\n"
-                                "  - {id: film, type: ToFilmSpace, in: plate}\n"
-                                "  - {id: blur, type: Defocus, in: film, stain: energy, curve: {points: [[1, 100], [4, 0], [10, 100]]}" +
-                                kLevel.at(level) + "}\n");
-        const ImageBuffer before = renderNode(s, "film");
-        const ImageBuffer after = renderNode(s, "blur");
-        for (int c = 0; c < 4; ++c) {
-            double a = 0, b = 0;
-            for (size_t i = 0; i < before.pixelCount(); ++i) {
-                a += before.data()[i * size_t(before.channels()) + size_t(c)];
-                b += after.data()[i * size_t(after.channels()) + size_t(c)];
+    // One constant size per render (no depth, so no occlusion layers either): 12 and 40 px take
+    // preview to its 1/2 and 1/4 grids, 40 and 100 px multires.
+    for (const char* level : {"exact", "multires", "preview", "levels16"})
+        for (int size : {12, 40, 100}) {
+            Scene s = sceneFromText("filmcomp: 1\nnodes:\n  - {id: plate, type: Read, file: " + plate + "}\n"
+                                    "  - {id: film, type: ToFilmSpace, in: plate}\n"
+                                    "  - {id: blur, type: Defocus, in: film, stain: energy, size: " + std::to_string(size) +
+                                    kLevel.at(level) + "}\n");
+            const ImageBuffer before = renderNode(s, "film");
+            const ImageBuffer after = renderNode(s, "blur");
+            for (int c = 0; c < 4; ++c) {
+                double a = 0, b = 0;
+                for (size_t i = 0; i < before.pixelCount(); ++i) {
+                    a += before.data()[i * size_t(before.channels()) + size_t(c)];
+                    b += after.data()[i * size_t(after.channels()) + size_t(c)];
+                }
+                EXPECT_NEAR(b, a, 1e-5 * a) << level << " at " << size << " px, channel " << c;
             }
-            EXPECT_NEAR(b, a, 1e-5 * a) << level << " channel " << c;
         }
-    }
 }
 
 // PSNR barely notices misplaced coarse stains (a half-cell shift of the upsampling costs < 1 dB

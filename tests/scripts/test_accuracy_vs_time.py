@@ -86,8 +86,9 @@ class QuickRun(unittest.TestCase):
             for k in ("wall_seconds", "process_cpu_seconds"):
                 if k in r:
                     self.assertTrue(math.isfinite(number(r[k])) and number(r[k]) >= 0, where + " " + k)
-            if "threads" in r:
-                self.assertGreaterEqual(int(r["threads"]), 1)
+            for k in ("threads", "runs"):
+                if k in r:
+                    self.assertGreaterEqual(int(r[k]), 1, where + " " + k)
 
     def test_exact_row_is_the_baseline(self):
         exact = [r for r in self.rows if r["quality"] == "exact"]

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <map>
 #include <cmath>
 #include <mutex>
@@ -28,6 +29,14 @@ using Clock = std::chrono::steady_clock;
 
 int64_t nanosSince(Clock::time_point start) {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
+}
+
+// Node times are this thread's CPU time, not wall time: on a busy machine a thread waiting for a
+// core would otherwise bill the wait to whatever node it was running.
+int64_t threadCpuNanos() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
 }
 
 int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
@@ -248,8 +257,12 @@ public:
     const ImageInfo& outputInfo() const override { return engine_.info(node_); }
     const RenderSettings& settings() const override { return engine_.options.settings; }
     ImageBuffer input(size_t slot, const Box2i& region) override {
-        return engine_.request(checked(slot), region);
+        const int64_t start = threadCpuNanos();
+        ImageBuffer pixels = engine_.request(checked(slot), region);
+        waitedNanos_ += threadCpuNanos() - start;  // billed to the nodes that computed it
+        return pixels;
     }
+    int64_t waitedNanos() const { return waitedNanos_; }
     void note(const std::string& text) override { engine_.notes[size_t(node_)].push_back(text); }
 
 private:
@@ -264,6 +277,7 @@ private:
     }
     Engine::Impl& engine_;
     int node_;
+    int64_t waitedNanos_ = 0;
 };
 
 // What a node sees while computing one tile. Input tiles are fetched once per context and
@@ -289,10 +303,10 @@ public:
         std::vector<TilePtr> got(tiles.size());
         // Upstream tiles not computed yet are computed in parallel; nested parallelism is safe
         // because waiting threads join the work of the tile they wait for.
-        const auto start = Clock::now();
+        const int64_t start = threadCpuNanos();
         tbb::parallel_for(size_t(0), tiles.size(), [&](size_t i) { got[i] = hold(src, tiles[i]); });
         for (const TilePtr& t : got) out.copyFrom(*t);
-        waitedNanos_ += nanosSince(start);
+        waitedNanos_ += threadCpuNanos() - start;
         return out;
     }
 
@@ -307,9 +321,9 @@ public:
         const ImageInfo& out = engine_.info(node_);
         if (in.channels != out.channels || in.dataWindow != out.dataWindow)
             throw Error("internal: forwardInput needs the same channels and data window as the input");
-        const auto start = Clock::now();
+        const int64_t start = threadCpuNanos();
         forwarded_ = hold(src, {tx_, ty_});
-        waitedNanos_ += nanosSince(start);
+        waitedNanos_ += threadCpuNanos() - start;
     }
 
     void count(const std::string& event, long long n) override {
@@ -362,10 +376,10 @@ private:
 TilePtr Engine::Impl::compute(int n, int tx, int ty) {
     const Graph::Entry& en = entry(n);
     TileContextImpl ctx(*this, n, tx, ty);
-    const auto start = Clock::now();
+    const int64_t start = threadCpuNanos();
     attributed(en, [&] { en.node->compute(ctx); return 0; });
     NodeCounters& c = counters[size_t(n)];
-    c.nanos += nanosSince(start) - ctx.waitedNanos();
+    c.nanos += threadCpuNanos() - start - ctx.waitedNanos();
     c.tiles += 1;
     if (ctx.wasForwarded()) c.skipped += 1;
     TilePtr tile = ctx.result();
@@ -379,7 +393,7 @@ void Engine::Impl::prepareAll(const std::vector<int>& order) {
         if (prepared[size_t(n)]) continue;
         prepared[size_t(n)] = 1;
         PrepareContextImpl ctx(*this, n);
-        const auto start = Clock::now();
+        const int64_t start = threadCpuNanos();
         try {
             attributed(entry(n), [&] { entry(n).node->prepare(ctx); return 0; });
         } catch (...) {
@@ -387,7 +401,7 @@ void Engine::Impl::prepareAll(const std::vector<int>& order) {
             notes[size_t(n)].clear();
             throw;
         }
-        counters[size_t(n)].nanos += nanosSince(start);
+        counters[size_t(n)].nanos += threadCpuNanos() - start - ctx.waitedNanos();
     }
 }
 
@@ -445,9 +459,9 @@ void Engine::renderOutputs(const std::vector<std::string>& outputs) {
         for (int n : sinks) {
             ImageBuffer image = impl_->gather(n, impl_->info(n).dataWindow, progress);
             const Graph::Entry& en = impl_->entry(n);
-            const auto start = Clock::now();
+            const int64_t start = threadCpuNanos();
             attributed(en, [&] { en.node->writeOutput(std::move(image), impl_->info(n)); return 0; });
-            impl_->counters[size_t(n)].nanos += nanosSince(start);
+            impl_->counters[size_t(n)].nanos += threadCpuNanos() - start;
         }
     });
 }

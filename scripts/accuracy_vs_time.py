@@ -31,7 +31,7 @@ Writes accuracy_vs_time.csv, .png (speed-up against PSNR, one line per diameter)
 table, the machine, the date and which level to pick when) into docs/ (or --out DIR), and prints
 the table.
 
-    /usr/bin/python3 scripts/accuracy_vs_time.py [--quick] [--out DIR] [--cli PATH] [--threads N]
+    /usr/bin/python3 scripts/accuracy_vs_time.py [--quick] [--out DIR] [--cli PATH] [--threads N] [--repeats N]
 
 --quick runs a small subset (a 512x270 frame, diameters 16 and 32) in a few seconds; the test
 tests/scripts/test_accuracy_vs_time.py uses it.
@@ -385,7 +385,9 @@ def run(cfg, cli, threads, tile_size, repeats, work, log):
                     row.update(psnr_db=psnr(img, exact), ssim=ssim(img, exact), bokeh_iou=bokeh_iou(img, exact))
                 if q == "reference":
                     rel = np.abs(img - exact) / np.maximum(np.abs(exact), 1e-6)
-                    row["note"] = "one run; max relative difference to exact %.2g" % float(rel.max())
+                    worst = float(rel.max())
+                    row["note"] = "one run; " + ("the same bits as exact" if worst == 0 else
+                                                 "max relative difference to exact %.2g" % worst)
             # More timing runs, interleaved so that other load on the machine hits every level alike,
             # each round with a run of the pass-through baseline. The minimum is the least disturbed
             # run. Then, while the two lowest CPU times of a level differ by more than STABLE, more
@@ -483,7 +485,7 @@ def plot(path, rows):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.ticker import FuncFormatter
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
     done = [r for r in rows if "seconds" in r]
     finite = [r["psnr_db"] for r in done if math.isfinite(r["psnr_db"])]
@@ -493,6 +495,8 @@ def plot(path, rows):
     diameters = sorted({r["max_diameter"] for r in done})
     colours = dict(zip(diameters, ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]))
     x_of = lambda r: r["psnr_db"] if math.isfinite(r["psnr_db"]) else inf_x
+    speeds = [r["speedup_vs_exact"] for r in done if r["quality"] != "reference"] or [1.0]
+    y_lo, y_hi = min(min(speeds), 1.0) / 1.15, max(max(speeds), 1.0) * 1.2
     fig, axes = plt.subplots(1, len(frames), figsize=(7.2 * len(frames), 6.6), dpi=100, sharey=True, squeeze=False)
     for ax, frame in zip(axes[0], frames):
         for occlusion in dict.fromkeys(r["occlusion"] for r in done if r["frame"] == frame):
@@ -501,41 +505,46 @@ def plot(path, rows):
                 pts = [r for r in done if r["frame"] == frame and r["occlusion"] == occlusion and r["max_diameter"] == d]
                 if not pts:
                     continue
-                # The line joins the levels one would choose between; reference (an oracle with
-                # exact's image) is a lone hollow point.
+                # The line joins the levels one would choose between.
                 line = sorted((r for r in pts if r["quality"] != "reference"), key=x_of)
                 ax.plot([x_of(r) for r in line], [r["speedup_vs_exact"] for r in line], marker="s" if layered else "o",
                         ls=":" if layered else "-", color=colours[d], alpha=0.65 if layered else 0.95,
                         label="%d px%s" % (d, ", occlusion on" if layered else ""))
-                for r in pts:
-                    if r["quality"] == "reference":
-                        ax.plot([x_of(r)], [r["speedup_vs_exact"]], marker="o", ls="none", color=colours[d], mfc="none")
-                # Points at the same place (exact, and multires below 32 px) share one label.
+                # Points at the same place (exact, and multires below 32 px) share one label; the
+                # dotted occlusion lines go unlabelled (the legend tells them apart).
                 at = {}
-                for r in pts:
-                    if layered and r["quality"] == "exact":
-                        continue  # the same place as the paper model's exact
+                for r in line:
+                    if layered:
+                        continue
                     key = (round(x_of(r), 1), round(math.log10(r["speedup_vs_exact"]), 2))
                     at.setdefault(key, []).append(r["quality"])
                 for (x, ly), names in at.items():
-                    ax.annotate("/".join(names), (x, 10 ** ly), textcoords="offset points", xytext=(5, 3),
-                                fontsize=7, color=colours[d], alpha=0.8 if layered else 1.0)
+                    ax.annotate("/".join(names), (x, 10 ** ly), textcoords="offset points", xytext=(4, 4),
+                                fontsize=7, color=colours[d])
+        # Reference (an oracle with exact's image) is far below the rest: said in words instead.
+        refs = [r for r in done if r["frame"] == frame and r["quality"] == "reference"]
+        if refs:
+            ax.text(0.98, 0.03, "reference (exact's image, off the scale):\n" +
+                    ", ".join("%.2fx at %d px" % (r["speedup_vs_exact"], r["max_diameter"]) for r in refs),
+                    transform=ax.transAxes, ha="right", va="bottom", fontsize=7.5,
+                    bbox=dict(boxstyle="round", fc="white", ec="0.7"))
         ax.set_yscale("log")
+        ax.yaxis.set_major_locator(FixedLocator([t for t in (0.5, 0.6, 0.7, 0.8, 0.9, 1, 1.25, 1.5, 1.75, 2, 2.5, 3, 4, 5,
+                                                              6, 8, 10) if y_lo <= t <= y_hi]))
         ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: "%gx" % v))
-        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: "%gx" % v if ("%e" % v)[0] in "25" else ""))
-        ax.tick_params(axis="y", which="minor", labelsize=7)
+        ax.yaxis.set_minor_locator(NullLocator())
         ax.set_xlim(lo, inf_x + 9)
+        ax.set_ylim(y_lo, y_hi)
         ticks = list(range(int(math.ceil(lo / 5.0)) * 5, int(inf_x) - 4, 5))
         ax.set_xticks(ticks + [inf_x])
         ax.set_xticklabels(["%g" % t for t in ticks] + ["inf"])
         ax.axhline(1.0, color="0.6", lw=0.8, zorder=0)
         ax.grid(True, which="both", alpha=0.3)
-        ax.set_title("frame `%s`" % frame, fontsize=10)
+        ax.set_title("frame: %s" % frame, fontsize=10)
         ax.set_xlabel("PSNR against exact, dB (tonemapped x/(1+x)); inf = identical")
-        ax.legend(fontsize=7.5, loc="lower left", title="max stain diameter", title_fontsize=7.5)
+        ax.legend(fontsize=7.5, loc="upper right", title="max stain diameter", title_fontsize=7.5)
     axes[0][0].set_ylabel("speed-up of the Defocus node over exact")
-    fig.suptitle("Defocus quality levels: what accuracy costs in time (up and right is better; hollow: reference)",
-                 fontsize=11)
+    fig.suptitle("Defocus quality levels: what accuracy costs in time (up and right is better)", fontsize=11)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -604,7 +613,14 @@ def pick_advice(rows):
             return "n/a"
         lo, hi = min(vals), max(vals)
         text = lambda v: "inf" if math.isinf(v) else fmt_ % v
-        return text(lo) if text(lo) == text(hi) else "%s to %s" % (text(lo), text(hi))
+        if text(lo) == text(hi):
+            return text(lo)
+        # '1.23x to 1.67x' -> '1.23-1.67x', '21.1 dB to 25.6 dB' -> '21.1-25.6 dB'
+        a, b = text(lo), text(hi)
+        unit = fmt_.replace("%.2f", "").replace("%.1f", "")
+        if unit and a.endswith(unit) and b.endswith(unit):
+            return "%s-%s" % (a[:-len(unit)], b)
+        return "%s-%s" % (a, b)
 
     x, db, iou = "%.2fx", "%.1f dB", "%.2f"
     out = []
@@ -624,8 +640,10 @@ def pick_advice(rows):
                "height, not with the area.%s Part of its cost (finding each source's stain, walking its spans) "
                "does not shrink with the stain size, and that caps what the approximations can gain." % growth)
     if any(get(f, large, "reference") for f in frames):
-        out.append("**reference** is a test oracle only. It gives exact's image to float rounding (here the same "
-                   "bits) at %s the speed of exact at %d px." % (span("reference", "speedup_vs_exact", large, x), large))
+        same = all("the same bits" in r["note"] for r in done if r["quality"] == "reference")
+        out.append("**reference** is a test oracle only. It gives exact's image to float rounding%s at %s the speed "
+                   "of exact at %d px." % (" (here the same bits)" if same else "",
+                                           span("reference", "speedup_vs_exact", large, x), large))
     out.append("**multires** for large defocus, when a few dB may go. At %d px it gives a speed-up of %s, at %s PSNR "
                "and a bokeh IoU of %s. Below 32 px it is exact, bit for bit (PSNR %s at %d px), and any speed "
                "difference there is timing noise. Its coarse bokeh have stair-stepped edges (2 px cells at 1/2, "
@@ -703,8 +721,9 @@ def write_md(path, rows, cfg, threads, tile_size, repeats, elapsed, loads, quick
         "(Read -> ToFilmSpace -> FromFilmSpace -> Write). `speedup_vs_exact` is exact's seconds over the row's.",
         "- `node_seconds`: node `blur`'s `seconds` in `--stats`. The engine takes it with a steady clock "
         "around the node's code on each thread, so on a busy machine it also counts the time the threads wait "
-        "for a core: on this shared machine it varied up to 2.7x between runs while the CPU time stayed "
-        "within a few percent. That is why the speed-ups use `seconds`.",
+        "for a core. On this shared machine it took 0.42 s in one run of this script and 1.16 s in another "
+        "(exact at 16 px on `highlights`), while the process CPU time stayed within 4%. That is why the "
+        "speed-ups use `seconds`.",
         "- `wall_seconds`: the whole render, reading and writing included. `process_cpu_seconds`: the CPU "
         "time of the whole filmcomp process. `runs`: how many timing runs the minima are taken over.",
         "- `psnr_db`, `ssim`: against `exact`, on tonemapped RGB x/(1+x) (peak 1). SSIM is the Gaussian-"

@@ -24,7 +24,7 @@ struct RenderOptions {
 struct NodeStats {
     long long tiles = 0;         // tiles delivered (computed or passed through)
     long long skippedTiles = 0;  // of those, passed through without computing
-    double seconds = 0;          // time spent in this node's own code (prepare + tiles)
+    double seconds = 0;          // CPU time in this node's own code (prepare, tiles, writing), all threads
     std::vector<std::string> notes;
     std::map<std::string, long long> counts;  // TileContext::count() totals of this render
 };

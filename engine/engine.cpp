@@ -249,9 +249,24 @@ struct Engine::Impl {
 
 namespace {
 
-class PrepareContextImpl final : public PrepareContext {
+// A node's input slots as its contexts resolve them: the index of the source node, or -1.
+class InputSlots {
 public:
-    PrepareContextImpl(Engine::Impl& engine, int node) : engine_(engine), node_(node) {}
+    explicit InputSlots(const Graph::Entry& entry) : entry_(entry) {}
+    int source(size_t slot) const { return slot < entry_.inputs.size() ? entry_.inputs[slot] : -1; }
+    int checked(size_t slot) const {
+        const int src = source(slot);
+        if (src < 0) throw Error("input slot " + std::to_string(slot) + " is not connected");
+        return src;
+    }
+
+private:
+    const Graph::Entry& entry_;
+};
+
+class PrepareContextImpl final : public PrepareContext, private InputSlots {
+public:
+    PrepareContextImpl(Engine::Impl& engine, int node) : InputSlots(engine.entry(node)), engine_(engine), node_(node) {}
     bool hasInput(size_t slot) const override { return source(slot) >= 0; }
     const ImageInfo& inputInfo(size_t slot) const override { return engine_.info(checked(slot)); }
     const ImageInfo& outputInfo() const override { return engine_.info(node_); }
@@ -266,15 +281,6 @@ public:
     void note(const std::string& text) override { engine_.notes[size_t(node_)].push_back(text); }
 
 private:
-    int source(size_t slot) const {
-        const auto& inputs = engine_.entry(node_).inputs;
-        return slot < inputs.size() ? inputs[slot] : -1;
-    }
-    int checked(size_t slot) const {
-        const int src = source(slot);
-        if (src < 0) throw Error("input slot " + std::to_string(slot) + " is not connected");
-        return src;
-    }
     Engine::Impl& engine_;
     int node_;
     int64_t waitedNanos_ = 0;
@@ -282,10 +288,10 @@ private:
 
 // What a node sees while computing one tile. Input tiles are fetched once per context and
 // released when it ends, so demand counts match fetches exactly.
-class TileContextImpl final : public TileContext {
+class TileContextImpl final : public TileContext, private InputSlots {
 public:
     TileContextImpl(Engine::Impl& engine, int node, int tx, int ty)
-        : engine_(engine), node_(node), tx_(tx), ty_(ty), tile_(engine.tileBox(node, tx, ty)) {}
+        : InputSlots(engine.entry(node)), engine_(engine), node_(node), tx_(tx), ty_(ty), tile_(engine.tileBox(node, tx, ty)) {}
     ~TileContextImpl() override {
         for (auto& [k, held] : held_) engine_.cache.release(k, held.second);
     }
@@ -350,15 +356,6 @@ private:
         auto [it, inserted] = held_.emplace(k, fetched);
         if (!inserted) engine_.cache.release(k, fetched.second);  // another thread of ours got it
         return it->second.first;
-    }
-    int source(size_t slot) const {
-        const auto& inputs = engine_.entry(node_).inputs;
-        return slot < inputs.size() ? inputs[slot] : -1;
-    }
-    int checked(size_t slot) const {
-        const int src = source(slot);
-        if (src < 0) throw Error("input slot " + std::to_string(slot) + " is not connected");
-        return src;
     }
 
     Engine::Impl& engine_;

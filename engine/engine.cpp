@@ -143,8 +143,11 @@ struct Engine::Impl {
         std::unordered_set<TileKey, TileKeyHash> expanded;
         struct Item { int node, tx, ty; };
         std::vector<Item> stack;
-        for (const auto& [n, region] : requests)
-            forEachTile(n, region, [&](int tx, int ty) { stack.push_back({n, tx, ty}); });
+        // Not a structured binding: C++17 lambdas cannot capture those (clang rejects it).
+        for (const auto& request : requests) {
+            const int n = request.first;
+            forEachTile(n, request.second, [&](int tx, int ty) { stack.push_back({n, tx, ty}); });
+        }
         while (!stack.empty()) {
             const Item item = stack.back();
             stack.pop_back();

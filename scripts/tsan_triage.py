@@ -8,8 +8,11 @@ reported as a race. Such a report always has the main thread on one side and a T
 in a stack. A race between two workers, or one without any TBB/OIIO frame, is not explained that
 way and must be looked at.
 
-  TSAN_OPTIONS=exitcode=0 scripts/test.sh --sanitize thread 2>&1 | tee tsan.log
-  scripts/tsan_triage.py tsan.log        # exit status 1 when an unexplained report is found
+  mkdir -p tsan && TSAN_OPTIONS="exitcode=0 log_path=$PWD/tsan/report" scripts/test.sh --sanitize thread
+  scripts/tsan_triage.py tsan/report.*   # exit status 1 when an unexplained report is found
+
+(log_path keeps the reports of passing tests too, which ctest --output-on-failure would not show;
+a log of failed tests' output works as well.)
 """
 import collections
 import re

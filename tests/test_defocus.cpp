@@ -1,5 +1,6 @@
 // Defocus through the engine: the paper's pipeline ToFilmSpace -> Defocus -> FromFilmSpace, and
 // Defocus on ordinary images. Pixel-exact checks where the method allows them.
+#include "tests/hard_cases/hard_case_util.h"
 #include "tests/image_files.h"
 #include "tests/test_util.h"
 
@@ -7,6 +8,7 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 
 using namespace filmcomp;
 using filmcomp::testing::renderNode;
@@ -374,6 +376,41 @@ TEST(Defocus, InFocusObjectsHideTheBlurBehindThem) {
         }
     // In front of the bar nothing changes: the light still spreads over the dark at its own depth.
     EXPECT_NEAR(hidden.pixel(30 - 10, 32)[0], 50.f, 1e-3f);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Defocus, DepthRampTakesTheNearestOfTheLevels) {
+    // Lights on a depth ramp, 16 levels over [0, 30] px (a 2 px step, coarse on purpose so that
+    // banding would show): each light's stain is exactly the stain of the level nearest to its
+    // curve diameter, never a level further away.
+    TempDir dir;
+    const std::string plate = dir.file("ramp.exr");
+    const int n = 12, pitch = 40;
+    auto depthOf = [](int i) { return 1.f + 0.77f * float(i); };  // curve: diameter = 30 (z - 1) / 9.47
+    writeExr(plate, n * pitch, 41, {"R", "G", "B", "Z"}, [&](int x, int y, int c) {
+        if (c == 3) return depthOf(x / pitch);
+        return x % pitch == pitch / 2 && y == 20 ? 5.f : 0.f;
+    });
+    const double zFar = depthOf(n - 1);
+    std::ostringstream curve;
+    curve << "curve: {points: [[1, 0], [" << zFar << ", 30]]}, levels: 16, max_size: 30, occlusion: false";
+    Scene s = sceneFromText("filmcomp: 1\nnodes:\n  - {id: plate, type: Read, file: " + plate + "}\n"
+                            "  - {id: film, type: ToFilmSpace, in: plate}\n"
+                            "  - {id: blur, type: Defocus, in: film, " + curve.str() + "}\n"
+                            "  - {id: out, type: FromFilmSpace, in: blur}\n");
+    const ImageBuffer out = renderNode(s, "out");
+    const kernels::StainBank bank(filmcomp::hardcases::polygon(6), 30, 16);
+    for (int i = 0; i < n; ++i) {
+        const double diameter = 30.0 * (double(depthOf(i)) - 1) / (zFar - 1);
+        const int level = bank.levelFor(diameter);
+        EXPECT_LE(std::fabs(bank.diameter(level) - diameter), 1.0 + 1e-9) << "light " << i;  // half a 2 px step
+        EXPECT_EQ(filmcomp::hardcases::litAround(out, i * pitch + pitch / 2, 20, 19),
+                  filmcomp::hardcases::footprint(bank.stain(level)))
+            << "light " << i << " diameter " << diameter;
+    }
 }
 
 }  // namespace

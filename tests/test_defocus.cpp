@@ -414,3 +414,15 @@ TEST(Defocus, DepthRampTakesTheNearestOfTheLevels) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Defocus, OcclusionParametersAreChecked) {
+    const std::string head = "filmcomp: 1\nnodes:\n  - {id: c, type: Constant}\n";
+    EXPECT_THAT(filmcomp::testing::loadError(head + "  - {id: d, type: Defocus, in: c, size: 3, depth_layers: 0}\n"),
+                ::testing::HasSubstr("node 'd': 'depth_layers': must be from 1 to 64"));
+    EXPECT_THAT(filmcomp::testing::loadError(head + "  - {id: d, type: Defocus, in: c, size: 3, occlusion: maybe}\n"),
+                ::testing::HasSubstr("test.yaml:4:55: node 'd': 'occlusion': expected true or false"));
+}
+
+}  // namespace

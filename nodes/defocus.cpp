@@ -293,10 +293,11 @@ public:
         if (coarse) field.scaleShift.assign(field.perPixel.size(), 0);
         auto assign = [&](size_t i, double signedDiameter) {
             const int level = bank_->levelFor(std::fabs(signedDiameter));
-            const double d = bank_->diameter(level);
             int shift = 0;
-            for (int k = 1; k <= StainField::kMaxScaleShift; ++k)
-                if (stainSets_[size_t(k)].bank && d >= coarseFrom_[size_t(k - 1)]) shift = k;
+            // Hot: once per source pixel per tile, so the level's diameter is looked up only when
+            // a coarse resolution could take it.
+            for (int k = 1; coarse && k <= StainField::kMaxScaleShift; ++k)
+                if (stainSets_[size_t(k)].bank && bank_->diameter(level) >= coarseFrom_[size_t(k - 1)]) shift = k;
             const StainSet& set = stainSets_[size_t(shift)];
             field.perPixel[i] = signedDiameter < 0 && !set.flipped.empty() ? &set.flipped[size_t(level)] : &set.bank->stain(level);
             if (coarse) field.scaleShift[i] = uint8_t(shift);

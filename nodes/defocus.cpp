@@ -180,6 +180,7 @@ public:
             if (c.points.empty()) p.fail("curve", "needs at least one point");
             curve_ = c;
         }
+        metresPerUnit_ = unitsToMetres(p);
         if (const Value* camera = p.find("camera")) {
             if (curve_) p.fail("camera", "give either curve or camera, not both");
             if (camera->isString()) {
@@ -187,13 +188,12 @@ public:
                 cameraFromScene_ = true;
             } else {
                 try {
-                    lens_ = ThinLens::fromMap(*camera, unitsToMetres(p));
+                    lens_ = ThinLens::fromMap(*camera, metresPerUnit_);
                 } catch (const Error& e) {
                     throw Error("'camera': " + e.message(), e.where(), decl.id);
                 }
             }
         }
-        metresPerUnit_ = unitsToMetres(p);
         const bool mapsDepth = curve_ || lens_ || cameraFromScene_;
         if (p.has("size") && (mapsDepth || p.has("depth")))
             p.fail("size", "size is the constant diameter used without depth; with depth give curve or camera");

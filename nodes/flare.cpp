@@ -11,8 +11,6 @@ namespace filmcomp::nodes {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 class Flare final : public ScatterOp {
 public:
     explicit Flare(const NodeDecl& decl) : ScatterOp(decl, OrdinaryInput::Add) {
@@ -92,8 +90,8 @@ private:
     kernels::Stain buildStain() const {
         std::vector<kernels::Span> spans{{0, 0, 1, 1.0f}};
         for (int k = 0; k < streaks_ && length_ >= 1; ++k) {
-            const double a = (angle_ + 360.0 * k / streaks_) * kPi / 180;
-            const double dx = std::cos(a), dy = -std::sin(a);  // screen angle, pixel y down
+            const kernels::Direction d = kernels::screenDirection(angle_ + 360.0 * k / streaks_);
+            const double dx = d.dx, dy = d.dy;
             // Start half a pixel out along the major axis, so the ray never covers the emitter itself.
             const double start = 0.5 / std::max(std::fabs(dx), std::fabs(dy));
             const kernels::Stain ray = kernels::segmentStain(

@@ -12,8 +12,6 @@ namespace filmcomp::nodes {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 struct Shutter {
     double open = -0.25, close = 0.25;  // in frames; the streak is centred on the pixel by default
     double duration() const { return close - open; }
@@ -37,9 +35,8 @@ public:
             const double length = p.number("length", 0);
             if (length < 0 || length > kernels::kMaxStainDiameter)
                 p.fail("length", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter)) + " pixels");
-            const double angle = p.number("angle", 0) * kPi / 180;
-            // Screen angles are counter-clockwise from +x with y up; pixels have y down.
-            constantStreak_ = {length * std::cos(angle), -length * std::sin(angle)};
+            const kernels::Direction d = kernels::screenDirection(p.number("angle", 0));
+            constantStreak_ = {length * d.dx, length * d.dy};
         }
         const std::vector<std::string> names = [&] {
             const Value* v = p.find("vector_channels");
@@ -134,7 +131,7 @@ private:
     // shortened to it.
     kernels::Stain pathStain(double dx, double dy) const {
         double ax = dx * shutter_.open, ay = dy * shutter_.open, bx = dx * shutter_.close, by = dy * shutter_.close;
-        if (std::max(std::fabs(bx - ax), std::fabs(by - ay)) < 1) return identityStain();
+        if (std::max(std::fabs(bx - ax), std::fabs(by - ay)) < 1) return kernels::identityStain();
         const double limit = reach_ > 0 ? double(reach_) : kernels::kMaxStainDiameter;
         const double far = std::max({std::fabs(ax), std::fabs(ay), std::fabs(bx), std::fabs(by)});
         if (far > limit) {

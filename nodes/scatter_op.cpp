@@ -13,17 +13,9 @@
 namespace filmcomp::nodes {
 
 using kernels::ExactAccumulator;
+using kernels::identityStain;
+using kernels::isIdentity;
 using kernels::Stain;
-
-bool isIdentity(const Stain& s) {
-    return s.spans.size() == 1 && s.spans[0].dy == 0 && s.spans[0].x0 == 0 && s.spans[0].x1 == 1 &&
-           s.spans[0].weight == 1.0f;
-}
-
-const Stain& identityStain() {
-    static const Stain identity = kernels::stainFromSpans({{0, 0, 1, 1.0f}});
-    return identity;
-}
 
 namespace {
 

@@ -43,9 +43,6 @@ struct StainField {
     const kernels::Stain& keep(kernels::Stain s) { return owned.emplace_back(std::move(s)); }
 };
 
-bool isIdentity(const kernels::Stain& s);  // just the source pixel with weight 1
-const kernels::Stain& identityStain();
-
 // What a scattered image is on ordinary (not film-space) input.
 enum class OrdinaryInput {
     Normalise,  // divided by the coverage weight that arrived: a blur (flat stays flat)

@@ -53,6 +53,8 @@ import time
 import numpy as np
 import OpenImageIO as oiio
 
+from machine_facts import cores, cpu_model
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SEED = 5_2005
 
@@ -293,16 +295,7 @@ def render(cli, scene, out_exr, overrides, threads, tile_size):
 # ---- The run ---------------------------------------------------------------------------------
 
 def machine():
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return cpu, os.cpu_count() or 1
+    return cpu_model(platform.processor() or "unknown CPU"), cores()
 
 
 def revision():

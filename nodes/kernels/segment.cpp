@@ -4,6 +4,11 @@
 
 namespace filmcomp::kernels {
 
+Direction screenDirection(double degrees) {
+    const double radians = degrees * 3.14159265358979323846 / 180;
+    return {std::cos(radians), -std::sin(radians)};
+}
+
 Stain segmentStain(double ax, double ay, double bx, double by, const std::function<float(double t)>& weight) {
     const bool horizontal = std::fabs(bx - ax) >= std::fabs(by - ay);
     const double a = horizontal ? ax : ay, b = horizontal ? bx : by;

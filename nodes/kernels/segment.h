@@ -13,6 +13,13 @@ namespace filmcomp::kernels {
 // the nearest pixel (halves away from zero). So a horizontal segment from -20 to +20 covers 40
 // pixels, -20 ... 19, and a path shorter than one pixel along its major axis may cover none.
 // `weight(t)` gives each pixel's weight from its position t in [0, 1) along the segment.
+// The unit pixel-space direction (y down) of a screen angle in degrees, counter-clockwise from +x
+// with y up, as artists give angles.
+struct Direction {
+    double dx, dy;
+};
+Direction screenDirection(double degrees);
+
 Stain segmentStain(double ax, double ay, double bx, double by, const std::function<float(double t)>& weight);
 
 }  // namespace filmcomp::kernels

@@ -6,9 +6,17 @@
 #include <stdexcept>
 
 namespace filmcomp::kernels {
-namespace {
+const Stain& identityStain() {
+    static const Stain identity = stainFromSpans({Span{0, 0, 1, 1.0f}});
+    return identity;
+}
 
-Stain identityStain() { return stainFromSpans({Span{0, 0, 1, 1.0f}}); }
+bool isIdentity(const Stain& s) {
+    return s.spans.size() == 1 && s.spans[0].dy == 0 && s.spans[0].x0 == 0 && s.spans[0].x1 == 1 &&
+           s.spans[0].weight == 1.0f;
+}
+
+namespace {
 
 // The smallest integer x with x * pitch >= c, decided by the very product the sampling rule
 // evaluates (a plain ceil(c / pitch) may be off by one after rounding). |c| is clamped to 2

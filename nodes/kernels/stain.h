@@ -37,6 +37,10 @@ constexpr double kMaxStainDiameter = 2048;
 // allowed; their pixels simply receive both contributions.
 Stain stainFromSpans(std::vector<Span> spans);
 
+// The source pixel alone with weight 1: a stain that changes nothing.
+const Stain& identityStain();
+bool isIdentity(const Stain& s);
+
 // Sampling rule: with s = 2.0 / diameter, offset (dx, dy) is in the stain iff
 // shape.inside(dx * s, -dy * s) (the pixel centre in screen units, y flipped). Consequences:
 //  * the stain lies within |dx|, |dy| <= diameter / 2 (shapes are clipped to the unit square);

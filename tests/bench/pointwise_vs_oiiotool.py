@@ -29,6 +29,9 @@ import time
 import numpy as np
 import OpenImageIO as oiio
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+from machine_facts import cpu_model  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 W, H = 4096, 2160
 GAIN, OFFSET, GAMMA = (1.2, 1.0, 0.9), 0.01, 1.1
@@ -91,15 +94,7 @@ def read_pixels(path):
 
 
 def machine_facts():
-    model = "unknown"
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
+    model = cpu_model("unknown")
     ver = subprocess.run(["oiiotool", "--version"], stdout=subprocess.PIPE, text=True).stdout.strip()
     load = "%.2f %.2f %.2f" % os.getloadavg()
     return {"nproc": os.cpu_count(), "cpu": model, "kernel": platform.release(), "oiiotool": ver, "load": load}

@@ -5,12 +5,14 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <ctime>
 #include <map>
 #include <cmath>
 #include <mutex>
+#include <new>
 #include <optional>
 #include <unordered_map>
 #include <unordered_set>
@@ -48,10 +50,20 @@ auto attributed(const Graph::Entry& entry, Fn fn) {
         return fn();
     } catch (const Error& e) {
         throw e.withContext(entry.decl.id, entry.decl.where);
+    } catch (const std::bad_alloc&) {
+        throw Error("out of memory (lower settings.cache_mb, the image size or the thread count)",
+                    entry.decl.where, entry.decl.id);
     } catch (const std::exception& e) {
         throw Error(e.what(), entry.decl.where, entry.decl.id);
     }
 }
+
+// Tiles are computed by recursion through their inputs (compute -> input -> fetch -> compute),
+// a few kilobytes of stack per node of a chain. So that a graph of any depth fits in a thread's
+// stack, the tiles of every node whose depth is a multiple of this are computed first, in
+// topological order: no recursion then runs through more nodes than this before it meets a
+// computed tile. Shallower graphs (all real comps) never pay for it.
+constexpr int kCheckpointDepth = 128;
 
 struct NodeCounters {
     std::atomic<long long> tiles{0};
@@ -69,6 +81,8 @@ struct NodeCounters {
 }  // namespace
 
 struct Engine::Impl {
+    struct TileRef { int node, tx, ty; };
+
     std::shared_ptr<const Graph> graph;
     RenderOptions options;
     TileCache cache;
@@ -77,6 +91,8 @@ struct Engine::Impl {
     std::vector<char> prepared;
     std::vector<std::vector<std::string>> notes;  // from prepare(), kept for later renders
     std::unique_ptr<NodeCounters[]> counters;
+    std::vector<int> depth;  // 1 + the longest chain of inputs above the node
+    std::vector<TileRef> checkpoints;  // found by the latest demand pass, not yet computed
     RenderStats stats;
 
     Impl(std::shared_ptr<const Graph> g, RenderOptions o)
@@ -87,19 +103,53 @@ struct Engine::Impl {
           infos(graph->size()),
           prepared(graph->size(), 0),
           notes(graph->size()),
-          counters(new NodeCounters[graph->size()]) {
+          counters(new NodeCounters[graph->size()]),
+          depth(graph->size(), 1) {
         if (options.tileSize < 1) throw Error("tile size must be positive");
+        for (int n : graph->topologicalOrder())
+            for (int src : entry(n).inputs)
+                if (src >= 0) depth[size_t(n)] = std::max(depth[size_t(n)], depth[size_t(src)] + 1);
     }
 
     const Graph::Entry& entry(int n) const { return graph->entry(size_t(n)); }
 
+    // Inputs are described first by an explicit depth-first walk that stops at described nodes,
+    // not by recursion: a chain of any length describes itself with a flat stack, each node once.
     const ImageInfo& info(int n) {
-        if (!infos[size_t(n)]) {
-            std::vector<const ImageInfo*> inputs;
-            for (int src : entry(n).inputs) inputs.push_back(src >= 0 ? &info(src) : nullptr);
-            infos[size_t(n)] = attributed(entry(n), [&] { return entry(n).node->info(inputs); });
+        std::vector<std::pair<int, size_t>> stack;  // node, next input slot to look at
+        if (!infos[size_t(n)]) stack.push_back({n, 0});
+        while (!stack.empty()) {
+            const int m = stack.back().first;
+            const std::vector<int>& inputs = entry(m).inputs;
+            size_t slot = stack.back().second;
+            while (slot < inputs.size() && (inputs[slot] < 0 || infos[size_t(inputs[slot])])) ++slot;
+            stack.back().second = slot;
+            if (slot < inputs.size()) {
+                stack.push_back({inputs[slot], 0});
+                continue;
+            }
+            infos[size_t(m)] = describe(m);
+            stack.pop_back();
         }
         return *infos[size_t(n)];
+    }
+
+    ImageInfo describe(int n) const {
+        std::vector<const ImageInfo*> inputs;
+        for (int src : entry(n).inputs) inputs.push_back(src >= 0 ? &*infos[size_t(src)] : nullptr);
+        ImageInfo described = attributed(entry(n), [&] { return entry(n).node->info(inputs); });
+        // Checked before any pixel is allocated, so an absurd size (a typo, a hostile file header,
+        // two images far apart) is one clear error instead of std::bad_alloc mid-render.
+        const Box2i& box = described.dataWindow;
+        if (box.area() > options.maxImagePixels) {
+            const std::vector<std::string> files = entry(n).node->filesRead();
+            const std::string image = files.empty() ? "the image" : "the image of '" + files.front() + "'";
+            throw Error(image + " would be " + std::to_string(box.width()) + " x " + std::to_string(box.height()) +
+                            " = " + std::to_string(box.area()) + " pixels, over the limit of " +
+                            std::to_string(options.maxImagePixels) + " pixels per image (settings.max_image_pixels)",
+                        entry(n).decl.where, entry(n).decl.id);
+        }
+        return described;
     }
 
     // Nodes the roots depend on, in topological order.
@@ -141,20 +191,20 @@ struct Engine::Impl {
     // expanded: their inputs will not be needed.
     void demand(const std::vector<std::pair<int, Box2i>>& requests) {
         std::unordered_set<TileKey, TileKeyHash> expanded;
-        struct Item { int node, tx, ty; };
-        std::vector<Item> stack;
+        std::vector<TileRef> stack;
         // Not a structured binding: C++17 lambdas cannot capture those (clang rejects it).
         for (const auto& request : requests) {
             const int n = request.first;
             forEachTile(n, request.second, [&](int tx, int ty) { stack.push_back({n, tx, ty}); });
         }
         while (!stack.empty()) {
-            const Item item = stack.back();
+            const TileRef item = stack.back();
             stack.pop_back();
             const TileKey k = key(item.node, item.tx, item.ty);
             std::shared_ptr<CacheEntry> e = cache.entry(k);
             e->pendingUses.fetch_add(1);
             if (!expanded.insert(k).second || e->tile) continue;
+            if (depth[size_t(item.node)] % kCheckpointDepth == 0) checkpoints.push_back({item.node, item.tx, item.ty});
             const Graph::Entry& en = entry(item.node);
             const Box2i box = tileBox(item.node, item.tx, item.ty);
             for (size_t slot = 0; slot < en.inputs.size(); ++slot) {
@@ -164,6 +214,25 @@ struct Engine::Impl {
                 forEachTile(src, need, [&](int tx, int ty) { stack.push_back({src, tx, ty}); });
             }
         }
+    }
+
+    // Computes the checkpoint tiles the demand pass found, shallowest first. They stay pinned by
+    // the uses the demand pass counted, which their consumers release.
+    void computeCheckpoints() {
+        std::stable_sort(checkpoints.begin(), checkpoints.end(),
+                         [&](const TileRef& a, const TileRef& b) { return depth[size_t(a.node)] < depth[size_t(b.node)]; });
+        for (size_t first = 0; first < checkpoints.size();) {
+            size_t last = first;
+            while (last < checkpoints.size() && depth[size_t(checkpoints[last].node)] == depth[size_t(checkpoints[first].node)])
+                ++last;
+            tbb::parallel_for(first, last, [&](size_t i) {
+                const TileRef& t = checkpoints[i];
+                std::shared_ptr<CacheEntry> e = cache.entry(key(t.node, t.tx, t.ty));
+                tbb::collaborative_call_once(e->once, [&] { e->tile = compute(t.node, t.tx, t.ty); });
+            });
+            first = last;
+        }
+        checkpoints.clear();
     }
 
     TilePtr compute(int n, int tx, int ty);
@@ -193,6 +262,7 @@ struct Engine::Impl {
     ImageBuffer request(int n, const Box2i& region, const std::function<void()>& tileDone = {}) {
         prepareAll(needed({n}));
         demand({{n, region}});
+        computeCheckpoints();
         return gather(n, region, tileDone);
     }
 
@@ -455,6 +525,7 @@ void Engine::renderOutputs(const std::vector<std::string>& outputs) {
             impl_->forEachTile(n, impl_->info(n).dataWindow, [&](int, int) { ++tiles; });
         }
         impl_->demand(requests);
+        impl_->computeCheckpoints();
         const auto progress = impl_->progressCounter(tiles);
         for (int n : sinks) {
             ImageBuffer image = impl_->gather(n, impl_->info(n).dataWindow, progress);

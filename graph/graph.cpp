@@ -1,6 +1,9 @@
 #include <filmcomp/graph.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -70,11 +73,53 @@ void checkParamKind(const ParamSpec& spec, const Value& v) {
     }
 }
 
+// Where the edge "consumer reads source" was written: the value of the input parameter.
+SourceLocation edgeLocation(const Graph::Entry& consumer, int source) {
+    const std::vector<std::string> slots = consumer.node->inputSlots();
+    for (size_t slot = 0; slot < consumer.inputs.size(); ++slot)
+        if (consumer.inputs[slot] == source) return NodeParams(consumer.decl).where(slots[slot]);
+    return consumer.decl.where;
+}
+
+// What a path names, for telling whether two paths are one file: device and inode when it exists
+// (so symlinks, "..", and hard links agree), else its absolute path with symlinks resolved as far
+// as it exists.
+std::string fileIdentity(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0) return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+    std::error_code ec;
+    const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(absolute, ec);
+    return "path " + (ec ? absolute.lexically_normal() : canonical).string();
+}
+
+// Refuses outputs that would collide: two nodes writing one file (the later would silently
+// replace the earlier), or a node writing a file the graph reads (replaced while being read).
+void checkFiles(const std::vector<Graph::Entry>& entries) {
+    std::map<std::string, const Graph::Entry*> writers;
+    for (const Graph::Entry& entry : entries)
+        for (const std::string& file : entry.node->filesWritten()) {
+            auto [it, added] = writers.emplace(fileIdentity(file), &entry);
+            if (!added)
+                throw Error("nodes '" + it->second->decl.id + "' and '" + entry.decl.id + "' both write '" + file + "'",
+                            entry.decl.where, entry.decl.id);
+        }
+    for (const Graph::Entry& entry : entries)
+        for (const std::string& file : entry.node->filesRead()) {
+            auto it = writers.find(fileIdentity(file));
+            if (it != writers.end())
+                throw Error("writes '" + file + "', which node '" + entry.decl.id + "' reads", it->second->decl.where,
+                            it->second->decl.id);
+        }
+}
+
 }  // namespace
+
+bool sameFile(const std::string& a, const std::string& b) { return fileIdentity(a) == fileIdentity(b); }
 
 std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const NodeRegistry& registry) {
     std::shared_ptr<Graph> graph(new Graph());
-    std::map<std::string, int> indexOf;
+    std::unordered_map<std::string, int>& indexOf = graph->index_;
 
     for (NodeDecl& decl : decls) {
         if (decl.id.empty()) throw Error("node without an 'id'", decl.where);
@@ -164,18 +209,35 @@ std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const Nod
             for (int src : graph->entries_[size_t(path.back())].inputs)
                 if (src >= 0 && pending[size_t(src)] > 0) { next = src; break; }
             if (seen.count(next)) {
+                // The loop is next -> ... -> path.back() -> next. It is reported at an edge given
+                // by an argument (--set) if there is one, since that is what the user just
+                // changed, else at the node where the walk closed it.
+                std::vector<int> loop{next};
+                for (auto it = path.rbegin(); it != path.rend() && *it != next; ++it) loop.push_back(*it);
                 std::string text = graph->entries_[size_t(next)].decl.id;
-                for (auto it = path.rbegin(); it != path.rend() && *it != next; ++it)
-                    text = graph->entries_[size_t(*it)].decl.id + " -> " + text;
+                for (size_t k = 1; k < loop.size(); ++k) text = graph->entries_[size_t(loop[k])].decl.id + " -> " + text;
                 text = graph->entries_[size_t(next)].decl.id + " -> " + text;
-                const Entry& at = graph->entries_[size_t(next)];
-                throw Error("cycle in the graph: " + text, at.decl.where, at.decl.id);
+                const Entry* blamed = &graph->entries_[size_t(next)];
+                SourceLocation where = blamed->decl.where;
+                for (size_t k = 0; k < loop.size(); ++k) {
+                    const Entry& consumer = graph->entries_[size_t(loop[k])];
+                    // loop[k] reads loop[k - 1], and loop[0] the last.
+                    const int source = loop[(k + loop.size() - 1) % loop.size()];
+                    const SourceLocation at = edgeLocation(consumer, source);
+                    if (at.line == 0 && !at.file.empty()) {
+                        blamed = &consumer;
+                        where = at;
+                        break;
+                    }
+                }
+                throw Error("cycle in the graph: " + text, where, blamed->decl.id);
             }
             path.push_back(next);
             seen.insert(next);
         }
     }
     graph->order_ = ready;
+    checkFiles(graph->entries_);
 
     // Hashes in topological order: inputs are hashed by their own hash, not their id, so two
     // identically built branches share cache entries.
@@ -195,9 +257,8 @@ std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const Nod
 }
 
 int Graph::find(const std::string& id) const {
-    for (size_t i = 0; i < entries_.size(); ++i)
-        if (entries_[i].decl.id == id) return int(i);
-    return -1;
+    auto it = index_.find(id);
+    return it == index_.end() ? -1 : it->second;
 }
 
 std::vector<int> Graph::outputs() const {

@@ -80,6 +80,9 @@ std::vector<double> NodeParams::numbers(const std::string& name, std::vector<dou
 std::string NodeParams::path(const std::string& name) const {
     std::string file = string(name, "");
     if (file.empty()) fail(name, "a file path is required");
+    // The operating system would end the path at the NUL: "safe.exr\0/../../x.exr" is not
+    // the file it looks like.
+    if (file.find('\0') != std::string::npos) fail(name, "the path contains a NUL byte");
     std::filesystem::path p(file);
     if (p.is_relative() && !decl_.baseDir.empty()) p = std::filesystem::path(decl_.baseDir) / p;
     return p.lexically_normal().string();

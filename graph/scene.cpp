@@ -1,8 +1,15 @@
 #include <filmcomp/scene.h>
 
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -16,43 +23,197 @@ SourceLocation locate(const std::string& file, const YAML::Mark& mark) {
     return {file, mark.line + 1, mark.column + 1};
 }
 
-// YAML tree -> Value, keeping every value's position. Duplicate keys are rejected here because
-// yaml-cpp silently keeps one of them.
-Value toValue(const YAML::Node& node, const std::string& file) {
-    Value v;
-    switch (node.Type()) {
-        case YAML::NodeType::Null:
-        case YAML::NodeType::Undefined:
-            break;
-        case YAML::NodeType::Scalar:
-            // Quoted scalars are strings for sure; plain ones may be numbers or booleans.
-            v = node.Tag() == "!" ? Value(node.Scalar()) : Value::scalar(node.Scalar());
-            break;
-        case YAML::NodeType::Sequence: {
-            Value::List list;
-            for (const auto& item : node) list.push_back(toValue(item, file));
-            v = Value(std::move(list));
-            break;
+// Limits that keep hostile text from exhausting memory or the stack. No scene comes near them:
+// a shot's scene is kilobytes, a few levels deep.
+constexpr std::uintmax_t kMaxSceneBytes = 16u << 20;
+constexpr size_t kMaxValues = 2'000'000;
+constexpr int kMaxNesting = 100;
+
+// Builds Values straight from the parser's events rather than from YAML::Load's tree: so that an
+// alias is expanded under a budget (a 700-byte "billion laughs" would otherwise expand to
+// gigabytes), an alias carries its own position rather than its anchor's, nesting is bounded, and
+// duplicate keys (which yaml-cpp silently merges) are caught where they are written.
+class ValueBuilder final : public YAML::EventHandler {
+public:
+    explicit ValueBuilder(std::string file) : file_(std::move(file)) {}
+
+    const SourceLocation& start() const { return start_; }
+    // The document's root, once a document has been handled; throws the first mistake found in it.
+    Value take() {
+        if (mistake_) throw *mistake_;
+        return std::move(root_);
+    }
+
+    void OnDocumentStart(const YAML::Mark& mark) override { start_ = locate(file_, mark); }
+    void OnDocumentEnd() override {}
+
+    void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+        if (mistake_) return;
+        Value v;
+        v.where = locate(file_, mark);
+        finish(std::move(v), 1, anchor, mark);
+    }
+    void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+        if (mistake_) return;
+        auto it = anchors_.find(anchor);
+        if (it == anchors_.end()) return note(Error("unknown YAML alias", locate(file_, mark)));
+        if (expectingKey()) return note(Error("map keys must be plain names", locate(file_, mark)));
+        // Checked before copying: the copy itself is what a "billion laughs" would blow up.
+        checkBudget(it->second.second, mark);
+        Value copy = it->second.first;
+        copy.where = locate(file_, mark);
+        finish(std::move(copy), it->second.second, YAML::NullAnchor, mark);
+    }
+    void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                  const std::string& text) override {
+        if (mistake_) return;
+        // Quoted scalars are strings for sure; plain ones may be numbers or booleans.
+        Value v = tag == "!" ? Value(text) : Value::scalar(text);
+        v.where = locate(file_, mark);
+        finish(std::move(v), 1, anchor, mark, &text);
+    }
+    void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                         YAML::EmitterStyle::value) override {
+        if (mistake_) return;
+        if (mistake_) return;
+        open(mark, anchor, false);
+    }
+    void OnSequenceEnd() override {
+        if (!mistake_) close();
+    }
+    void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                    YAML::EmitterStyle::value) override {
+        if (mistake_) return;
+        open(mark, anchor, true);
+    }
+    void OnMapEnd() override {
+        if (!mistake_) close();
+    }
+
+private:
+    struct Open {
+        bool isMap;
+        YAML::Mark mark;
+        SourceLocation where;
+        YAML::anchor_t anchor;
+        size_t count = 1;  // values inside, itself included, aliases expanded
+        Value::List list;
+        Value::Map map;
+        std::set<std::string> keys;
+        bool haveKey = false;  // a map's key was read; its value comes next
+        std::string key;
+        SourceLocation keyWhere;
+    };
+
+    // A mistake in the document's meaning is reported once the parser has read all of it, so
+    // that a syntax error further on (an unclosed bracket) is what the user is told first. The
+    // rest of the document is parsed but not built.
+    void note(Error mistake) { mistake_ = std::move(mistake); }
+
+    bool expectingKey() const { return !stack_.empty() && stack_.back().isMap && !stack_.back().haveKey; }
+
+    void open(const YAML::Mark& mark, YAML::anchor_t anchor, bool isMap) {
+        if (expectingKey()) return note(Error("map keys must be plain names", locate(file_, mark)));
+        if (int(stack_.size()) >= kMaxNesting)
+            return note(Error("the scene is nested deeper than " + std::to_string(kMaxNesting) + " levels",
+                              locate(file_, mark)));
+        Open o;
+        o.isMap = isMap;
+        o.mark = mark;
+        o.where = locate(file_, mark);
+        o.anchor = anchor;
+        stack_.push_back(std::move(o));
+        charge(1, mark);
+    }
+
+    void close() {
+        Open o = std::move(stack_.back());
+        stack_.pop_back();
+        Value v = o.isMap ? Value::map(std::move(o.map)) : Value(std::move(o.list));
+        v.where = o.where;
+        // Already charged to the budget value by value while it was being built.
+        total_ -= o.count;
+        finish(std::move(v), o.count, o.anchor, o.mark);
+    }
+
+    void charge(size_t count, const YAML::Mark& mark) {
+        checkBudget(count, mark);
+        total_ += count;
+    }
+
+    void checkBudget(size_t more, const YAML::Mark& mark) const {
+        if (total_ + more > kMaxValues)
+            throw Error("the scene expands to more than " + std::to_string(kMaxValues) +
+                            " values (YAML aliases repeat what they name)",
+                        locate(file_, mark));
+    }
+
+    // A complete value: kept for later aliases, then added to what contains it.
+    void finish(Value v, size_t count, YAML::anchor_t anchor, const YAML::Mark& mark,
+                const std::string* scalarText = nullptr) {
+        if (expectingKey()) {
+            Open& map = stack_.back();
+            if (!scalarText || !v.isString()) return note(Error("map keys must be plain names", v.where));
+            if (!map.keys.insert(*scalarText).second)
+                return note(Error("duplicate key '" + *scalarText + "'", v.where));
+            map.haveKey = true;
+            map.key = *scalarText;
+            map.keyWhere = v.where;
+            return;
         }
-        case YAML::NodeType::Map: {
-            Value::Map map;
-            std::set<std::string> seen;
-            for (const auto& kv : node) {
-                if (!kv.first.IsScalar())
-                    throw Error("map keys must be plain names", locate(file, kv.first.Mark()));
-                const std::string key = kv.first.Scalar();
-                if (!seen.insert(key).second)
-                    throw Error("duplicate key '" + key + "'", locate(file, kv.first.Mark()));
-                Value item = toValue(kv.second, file);
-                if (item.where.line == 0) item.where = locate(file, kv.first.Mark());
-                map.emplace_back(key, std::move(item));
-            }
-            v = Value::map(std::move(map));
-            break;
+        charge(count, mark);
+        if (anchor != YAML::NullAnchor) anchors_[anchor] = {v, count};
+        if (stack_.empty()) {
+            root_ = std::move(v);
+            return;
+        }
+        Open& parent = stack_.back();
+        parent.count += count;
+        if (parent.isMap) {
+            // An empty value (`key:`) has no position of its own worth showing: point at its key.
+            if (v.isNull()) v.where = parent.keyWhere;
+            parent.map.emplace_back(std::move(parent.key), std::move(v));
+            parent.haveKey = false;
+        } else {
+            parent.list.push_back(std::move(v));
         }
     }
-    v.where = locate(file, node.Mark());
-    return v;
+
+    std::string file_;
+    std::vector<Open> stack_;
+    std::map<YAML::anchor_t, std::pair<Value, size_t>> anchors_;
+    size_t total_ = 0;
+    Value root_;
+    std::optional<Error> mistake_;
+    SourceLocation start_;
+};
+
+// The one YAML document of `text` as a Value (null for an empty text); positions in errors name
+// `file`.
+Value parseYaml(const std::string& text, const std::string& file) {
+    std::istringstream in(text);
+    try {
+        YAML::Parser parser(in);
+        ValueBuilder builder(file);
+        if (!parser.HandleNextDocument(builder)) {
+            Value empty;
+            empty.where = {file, 0, 0};
+            return empty;
+        }
+        Value root = builder.take();
+        // A stream of documents is not a scene; silently using the first would hide the rest.
+        ValueBuilder rest(file);
+        if (parser.HandleNextDocument(rest))
+            throw Error("more than one YAML document (a scene file holds one; remove the '---' or '...' "
+                        "that starts another)",
+                        rest.start());
+        return root;
+    } catch (const YAML::DeepRecursion& e) {
+        throw Error("the scene is nested deeper than " + std::to_string(kMaxNesting) + " levels",
+                    locate(file, e.mark));
+    } catch (const YAML::Exception& e) {
+        throw Error("YAML syntax error: " + e.msg, locate(file, e.mark));
+    }
 }
 
 const Value& required(const Value& map, const std::string& key, const std::string& what) {
@@ -74,7 +235,7 @@ SceneSettings readSettings(const Value* settings) {
     SceneSettings s;
     if (!settings || settings->isNull()) return s;
     settings->asMap();
-    rejectUnknownKeys(*settings, {"tile_size", "threads", "cache_mb", "camera"}, "settings");
+    rejectUnknownKeys(*settings, {"tile_size", "threads", "cache_mb", "max_image_pixels", "camera"}, "settings");
     if (const Value* v = settings->find("tile_size")) {
         s.tileSize = v->asInt();
         if (s.tileSize < 8 || s.tileSize > 4096)
@@ -87,7 +248,19 @@ SceneSettings readSettings(const Value* settings) {
     }
     if (const Value* v = settings->find("cache_mb")) {
         s.cacheMegabytes = v->asFiniteNumber();
-        if (s.cacheMegabytes < 0) throw Error("cache_mb must not be negative", v->where);
+        // Bounded so that the byte count cannot overflow (1e300 MiB once wrapped to 0).
+        constexpr double kMaxCacheMegabytes = 1 << 24;
+        if (!(s.cacheMegabytes >= 0 && s.cacheMegabytes <= kMaxCacheMegabytes))
+            throw Error("cache_mb must be between 0 and " + std::to_string(int(kMaxCacheMegabytes)) +
+                            " (16 TiB), got " + v->canonical(),
+                        v->where);
+    }
+    if (const Value* v = settings->find("max_image_pixels")) {
+        const double pixels = v->asFiniteNumber();
+        // 2^40 pixels (a million by a million) is past any machine's memory: a typo, not a wish.
+        if (!(pixels >= 1 && pixels <= double(int64_t(1) << 40) && pixels == std::floor(pixels)))
+            throw Error("max_image_pixels must be a whole number from 1 to 2^40, got " + v->canonical(), v->where);
+        s.maxImagePixels = int64_t(pixels);
     }
     if (const Value* v = settings->find("camera")) {
         if (!v->isMap()) throw Error("'camera': expected a map of camera settings, got " + v->describe(), v->where);
@@ -118,13 +291,15 @@ void applyOverrides(std::vector<NodeDecl>& decls, const std::vector<ParamOverrid
         if (decl == decls.end()) throw Error("--set " + o.nodeId + "." + o.key + ": no node '" + o.nodeId + "'");
         if (o.key == "id" || o.key == "type")
             throw Error("--set " + o.nodeId + "." + o.key + ": a node's id and type cannot be overridden");
-        Value value;
-        try {
-            value = toValue(YAML::Load(o.valueText), "--set " + o.nodeId + "." + o.key);
-        } catch (const YAML::Exception& e) {
-            throw Error("--set " + o.nodeId + "." + o.key + ": cannot parse '" + o.valueText + "': " + e.msg);
-        }
-        value.where = {"--set " + o.nodeId + "." + o.key, 0, 0};
+        // Errors caused by the value name the argument that gave it, not a place in the scene:
+        // "--set ID.KEY=VALUE" for the value itself (shortened: it may be long), "--set ID.KEY"
+        // with the column for anything inside it.
+        const std::string origin = "--set " + o.nodeId + "." + o.key;
+        constexpr size_t kShownValue = 40;
+        const std::string shown =
+            o.valueText.size() <= kShownValue ? o.valueText : o.valueText.substr(0, kShownValue) + "...";
+        Value value = parseYaml(o.valueText, origin);
+        value.where = {origin + "=" + shown, 0, 0};
         // "curve.gamma" reaches into the map held by "curve".
         std::vector<std::string> path;
         std::istringstream keys(o.key);
@@ -145,12 +320,7 @@ ParamOverride parseOverride(const std::string& text) {
 
 Scene parseScene(const std::string& yamlText, const std::string& displayName, const std::string& baseDir,
                  const std::vector<ParamOverride>& overrides) {
-    Value root;
-    try {
-        root = toValue(YAML::Load(yamlText), displayName);
-    } catch (const YAML::Exception& e) {
-        throw Error("YAML syntax error: " + e.msg, locate(displayName, e.mark));
-    }
+    const Value root = parseYaml(yamlText, displayName);
     if (!root.isMap()) throw Error("a scene file is a map with 'filmcomp', 'settings' and 'nodes'", root.where);
     rejectUnknownKeys(root, {"filmcomp", "settings", "nodes"}, "the scene");
     const Value& version = required(root, "filmcomp", "(the format version, e.g. 'filmcomp: 1')");
@@ -176,6 +346,9 @@ Scene parseScene(const std::string& yamlText, const std::string& displayName, co
         if (!type.isString()) throw Error("'type': expected a node type name, got " + type.describe(), type.where);
         decl.id = id.asString();
         if (decl.id.empty()) throw Error("empty node id", id.where);
+        // --set ID.KEY=VALUE splits at the first dot: an id with one could not be reached.
+        if (decl.id.find('.') != std::string::npos)
+            throw Error("node id '" + decl.id + "' must not contain '.' (--set ID.KEY=VALUE would split it)", id.where);
         decl.type = type.asString();
         for (const auto& [key, value] : item.asMap())
             if (key != "id" && key != "type") decl.params.emplace_back(key, value);
@@ -187,14 +360,26 @@ Scene parseScene(const std::string& yamlText, const std::string& displayName, co
 }
 
 Scene loadScene(const std::string& path, const std::vector<ParamOverride>& overrides) {
+    // Checked before opening: opening a FIFO blocks until someone writes to it, and a device such
+    // as /dev/zero never ends.
     std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) throw Error("'" + path + "' is a directory, not a scene file");
+    const auto status = std::filesystem::status(path, ec);
+    if (ec || !std::filesystem::exists(status)) throw Error("cannot open scene file '" + path + "': no such file");
+    if (std::filesystem::is_directory(status)) throw Error("'" + path + "' is a directory, not a scene file");
+    if (!std::filesystem::is_regular_file(status))
+        throw Error("'" + path + "' is not a regular file, so not a scene file");
+    if (std::filesystem::file_size(path, ec) > kMaxSceneBytes)
+        throw Error("scene file '" + path + "' is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error("cannot open scene file '" + path + "'");
-    std::ostringstream text;
-    text << in.rdbuf();
+    if (!in) throw Error("cannot open scene file '" + path + "': " + std::strerror(errno));
+    // Read at most one byte past the limit: the file may have grown since it was measured.
+    std::string text(size_t(kMaxSceneBytes) + 1, '\0');
+    in.read(text.data(), std::streamsize(text.size()));
+    text.resize(size_t(in.gcount()));
+    if (text.size() > kMaxSceneBytes)
+        throw Error("scene file '" + path + "' is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
     const std::string baseDir = std::filesystem::path(path).parent_path().string();
-    return parseScene(text.str(), path, baseDir, overrides);
+    return parseScene(text, path, baseDir, overrides);
 }
 
 }  // namespace filmcomp

@@ -22,7 +22,8 @@ bool parseNumber(const std::string& text, double& out) {
     char* end = nullptr;
     errno = 0;
     double d = std::strtod(begin, &end);
-    if (end != begin + text.size() || errno == ERANGE) return false;
+    // Underflow (1e-310, a subnormal, or 1e-400, zero) is a number; overflow is not.
+    if (end != begin + text.size() || (errno == ERANGE && std::isinf(d))) return false;
     // strtod accepts "inf"/"nan"/hex floats; YAML scene files spell those differently.
     for (char c : text)
         if (std::isalpha(static_cast<unsigned char>(c)) && c != 'e' && c != 'E') return false;

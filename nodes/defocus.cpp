@@ -1,9 +1,8 @@
 #include "nodes/defocus.h"
 
+#include "nodes/image_file.h"
 #include "nodes/kernels/stain.h"
 #include "nodes/scatter_op.h"
-
-#include <OpenImageIO/imagebuf.h>
 
 #include <algorithm>
 #include <array>
@@ -24,6 +23,41 @@ using kernels::Stain;
 using kernels::StainBank;
 
 // ---- Parameters -------------------------------------------------------------------------
+
+// The resolved path of the aperture image, "" when the aperture is not an image.
+std::string apertureImageFile(const NodeParams& p) {
+    const Value* a = p.find("aperture");
+    const Value* image = a && a->isMap() ? a->find("image") : nullptr;
+    if (!image) return "";
+    NodeDecl fileDecl = p.decl();
+    fileDecl.params = {{"file", *image}};
+    return NodeParams(fileDecl).path("file");
+}
+
+// A mask image: alpha when there is one, else the first channel; > 0.5 is inside. Read a band
+// of rows at a time, so only the mask's bytes are held whole.
+ApertureShape apertureFromImage(const std::string& file, const SourceLocation& where) {
+    const ImageFile image(file, "aperture image ", where);
+    const OIIO::ImageSpec& spec = image.spec();
+    // Stains are at most kMaxStainDiameter px wide: a finer mask changes nothing but the memory
+    // and time it takes (and a hostile header could claim any size).
+    const int largest = 2 * int(kernels::kMaxStainDiameter);
+    if (spec.width > largest || spec.height > largest)
+        image.fail("the image is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) +
+                   " pixels, an aperture image is at most " + std::to_string(largest) + " x " + std::to_string(largest));
+    const int channel = spec.alpha_channel >= 0 ? spec.alpha_channel : 0;
+    const size_t channels = image.channels().size(), width = size_t(spec.width);
+    std::vector<uint8_t> inside(width * size_t(spec.height));
+    constexpr int kBand = 64;
+    std::vector<float> rows(size_t(kBand) * width * channels);
+    for (int y0 = 0; y0 < spec.height; y0 += kBand) {
+        const int y1 = std::min(y0 + kBand, spec.height);
+        image.readRows(spec.y + y0, spec.y + y1, rows.data());
+        for (size_t i = 0; i < size_t(y1 - y0) * width; ++i)
+            inside[size_t(y0) * width + i] = rows[i * channels + size_t(channel)] > 0.5f;
+    }
+    return ApertureShape::fromMask(spec.width, spec.height, std::move(inside));
+}
 
 ApertureShape readAperture(const NodeParams& p) {
     const Value* a = p.find("aperture");
@@ -46,21 +80,7 @@ ApertureShape readAperture(const NodeParams& p) {
         }
         if (const Value* image = a->find("image")) {
             if (a->asMap().size() != 1) throw Error("'image' stands alone in an aperture", image->where);
-            NodeDecl fileDecl = p.decl();
-            fileDecl.params = {{"file", *image}};
-            const std::string file = NodeParams(fileDecl).path("file");
-            OIIO::ImageBuf buf(file);
-            if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT))
-                throw Error("cannot read aperture image '" + file + "': " + buf.geterror(), image->where);
-            const OIIO::ImageSpec& spec = buf.spec();
-            // Alpha when there is one, else the first channel: > 0.5 is inside.
-            const int channel = spec.alpha_channel >= 0 ? spec.alpha_channel : 0;
-            std::vector<uint8_t> inside(size_t(spec.width) * size_t(spec.height));
-            for (int y = 0; y < spec.height; ++y)
-                for (int x = 0; x < spec.width; ++x)
-                    inside[size_t(y) * size_t(spec.width) + size_t(x)] =
-                        buf.getchannel(spec.x + x, spec.y + y, 0, channel) > 0.5f;
-            return ApertureShape::fromMask(spec.width, spec.height, std::move(inside));
+            return apertureFromImage(apertureImageFile(p), image->where);
         }
         const Value* blades = a->find("blades");
         const int n = blades ? blades->asInt() : 6;
@@ -143,6 +163,7 @@ public:
         : ScatterOp(decl, OrdinaryInput::Normalise, {"exact", "reference", "multires", "preview"}),
           shape_(readAperture(NodeParams(decl))) {
         NodeParams p(decl);
+        apertureFile_ = apertureImageFile(p);
         depthChannel_ = p.string("depth_channel", "");
         occlusionLayers_ = p.boolean("occlusion", true) ? p.integer("depth_layers", 16) : 1;
         if (occlusionLayers_ < 1 || occlusionLayers_ > 64) p.fail("depth_layers", "must be from 1 to 64");
@@ -202,6 +223,9 @@ public:
     }
 
     std::vector<std::string> inputSlots() const override { return {"in", "depth"}; }
+    std::vector<std::string> filesRead() const override {
+        return apertureFile_.empty() ? std::vector<std::string>{} : std::vector<std::string>{apertureFile_};
+    }
     bool inputOptional(size_t slot) const override { return slot == 1; }
 
     ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
@@ -374,6 +398,7 @@ private:
     }
 
     ApertureShape shape_;
+    std::string apertureFile_;  // "" unless the aperture is an image
     std::string depthChannel_;
     int levels_ = 256;
     double size_ = 0;

@@ -1,17 +1,22 @@
 #include "nodes/read.h"
 
+#include "nodes/image_file.h"
 #include "nodes/io_util.h"
 
 #include <OpenImageIO/imageio.h>
 
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <new>
+#include <optional>
 
 namespace filmcomp::nodes {
 namespace {
+
+Box2i dataWindowOf(const OIIO::ImageSpec& spec) {
+    return Box2i(spec.x, spec.y, spec.x + spec.width, spec.y + spec.height);
+}
 
 bool hasFloatPixels(const OIIO::ImageSpec& spec) {
     auto isFloat = [](OIIO::TypeDesc t) { return t.is_floating_point(); };
@@ -36,72 +41,69 @@ public:
     }
 
     std::vector<std::string> inputSlots() const override { return {}; }
+    std::vector<std::string> filesRead() const override { return {path_}; }
 
     // Only the header is read here; pixels wait for prepare(), which the engine calls only
     // when a render needs this node.
     ImageInfo info(const std::vector<const ImageInfo*>& /*inputs*/) const override {
-        return describe(open()->spec());
+        return describe(ImageFile(path_));
     }
 
-    // Checks the file is still what info() described and opens it for decoding. Pixels are
-    // decoded lazily, a band of rows (one tile row) at a time, and each band is dropped once all
-    // its pixels were delivered: a render never holds the decoded file as a second frame.
+    // Checks the file is still what info() described. Pixels are decoded lazily, a band of rows
+    // (one tile row) at a time, and each band is dropped once all its pixels were delivered: a
+    // render never holds the decoded file as a second frame. The file is open only while a band
+    // is decoded, so a scene of hundreds of Reads does not hold a descriptor for each.
     void prepare(PrepareContext& ctx) override {
         std::lock_guard<std::mutex> lock(mutex_);
         bands_.clear();
-        file_ = open();
-        const ImageInfo now = describe(file_->spec());
+        toWorking_.reset();
+        const ImageFile file(path_);
+        const ImageInfo now = describe(file);
         const ImageInfo& promised = ctx.outputInfo();
-        if (now.dataWindow != promised.dataWindow || now.channels != promised.channels)
-            fail("'" + path_ + "' changed on disk while the render was being set up");
+        if (now.dataWindow != promised.dataWindow || now.channels != promised.channels) fail(changedOnDisk());
+        for (const std::string& skipped : file.skipped()) ctx.note(skipped);
         window_ = now.dataWindow;
-        channels_ = ColorChannels::of(now);
-        sourceColorSpace_ = sourceColorSpace(file_->spec());
+        channels_ = now.channels;
+        colorChannels_ = ColorChannels::of(now);
         // Formats read front to back (PNG, JPEG...) would be decoded again from the top for every
         // band asked for out of order: they are decoded whole, as one band.
-        const std::string format = file_->format_name();
-        wholeFile_ = format != "openexr" && format != "tiff";
+        wholeFile_ = !file.rowsReadInAnyOrder();
+        toWorking_.emplace(sourceColorSpace(file.spec()), workingColorSpace(*ocioConfig()));
     }
 
     void compute(TileContext& ctx) const override {
-        if (!file_) fail("tile requested before prepare()");
+        if (!toWorking_) fail("tile requested before prepare()");
         const Box2i& tile = ctx.tile();
         const Box2i rows = wholeFile_ ? window_ : Box2i{window_.x0, tile.y0, window_.x1, tile.y1};
-        // ImageInput is not thread-safe, and the bands are shared: one lock for both.
-        std::lock_guard<std::mutex> lock(mutex_);
-        auto band = bands_.find(rows.y0);
-        if (band == bands_.end() || band->second.pixels.box() != rows)
-            band = bands_.insert_or_assign(rows.y0, Band{decode(rows), 0}).first;
-        ctx.output().copyFrom(band->second.pixels);
-        band->second.delivered += tile.area();
-        if (band->second.delivered >= rows.area()) bands_.erase(band);
+        std::shared_ptr<Band> band;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            std::shared_ptr<Band>& slot = bands_[rows.y0];
+            if (!slot || slot->rows != rows) slot = std::make_shared<Band>(rows);
+            band = slot;
+        }
+        bool delivered = false;
+        {
+            // Bands decode in parallel, each from its own opening of the file; the tiles of one
+            // band wait for its decoding.
+            std::lock_guard<std::mutex> lock(band->mutex);
+            if (!band->decoded) {
+                band->pixels = decode(rows);
+                band->decoded = true;
+            }
+            ctx.output().copyFrom(band->pixels);
+            band->delivered += tile.area();
+            delivered = band->delivered >= rows.area();
+        }
+        if (delivered) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            auto it = bands_.find(rows.y0);
+            if (it != bands_.end() && it->second == band) bands_.erase(it);
+        }
     }
 
 private:
-    std::string cannotRead(const std::string& why) const {
-        return "cannot read '" + path_ + "': " + (why.empty() ? "unknown error" : why);
-    }
-
-    std::unique_ptr<OIIO::ImageInput> open() const {
-        // Ask for colour exactly as stored: OIIO would otherwise premultiply unassociated alpha
-        // (PNG) on display-encoded values, before the transfer curve is decoded.
-        OIIO::ImageSpec config;
-        config.attribute("oiio:UnassociatedAlpha", 1);
-        std::unique_ptr<OIIO::ImageInput> file = OIIO::ImageInput::open(path_, &config);
-        if (!file) {
-            // OIIO says "could not open" or "no format reader" for both; say which.
-            const std::string why = OIIO::geterror();
-            std::error_code ec;
-            if (std::filesystem::is_directory(path_, ec)) fail(cannotRead("it is a directory, not an image file"));
-            if (!std::filesystem::exists(path_, ec)) fail(cannotRead("no such file"));
-            fail(cannotRead(why));
-        }
-        const OIIO::ImageSpec& spec = file->spec();
-        if (spec.deep) fail(cannotRead("deep images are not supported"));
-        if (spec.depth > 1) fail(cannotRead("volume images are not supported"));
-        if (spec.nchannels < 1) fail(cannotRead("the image has no channels"));
-        return file;
-    }
+    std::string changedOnDisk() const { return "'" + path_ + "' changed on disk during the render"; }
 
     // The colour space the file's pixels are in; checked to exist, since under "auto" it is
     // known only now and $OCIO may name a config without it.
@@ -113,12 +115,13 @@ private:
         return name;
     }
 
-    ImageInfo describe(const OIIO::ImageSpec& spec) const {
+    ImageInfo describe(const ImageFile& file) const {
+        const OIIO::ImageSpec& spec = file.spec();
         ImageInfo info;
-        info.dataWindow = Box2i(spec.x, spec.y, spec.x + spec.width, spec.y + spec.height);
+        info.dataWindow = dataWindowOf(spec);
         info.format = Box2i(spec.full_x, spec.full_y, spec.full_x + spec.full_width,
                             spec.full_y + spec.full_height);
-        info.channels = spec.channelnames;
+        info.channels = file.channels();
         const std::string source = sourceColorSpace(spec);
         // Data (non-colour) files are never converted, so they keep their colour space.
         const OCIO::Config& config = *ocioConfig();
@@ -133,26 +136,29 @@ private:
         try {
             return ImageBuffer(box, channels);
         } catch (const std::bad_alloc&) {
-            fail(cannotRead("not enough memory for " + std::to_string(box.width()) + " x " +
-                            std::to_string(box.height()) + " pixels of " + std::to_string(channels) +
-                            " channels"));
+            fail("cannot read '" + path_ + "': not enough memory for " + std::to_string(box.width()) + " x " +
+                 std::to_string(box.height()) + " pixels of " + std::to_string(channels) + " channels");
         }
     }
 
     // Rows `rows` of the file in float, colour decoded and alpha associated.
     ImageBuffer decode(const Box2i& rows) const {
-        ImageBuffer pixels = allocate(rows, int(file_->spec().nchannels));
-        if (!file_->read_scanlines(0, 0, rows.y0, rows.y1, 0, 0, file_->spec().nchannels, OIIO::TypeDesc::FLOAT,
-                                   pixels.data()))
-            fail(cannotRead(file_->geterror()));
+        const ImageFile file(path_);
+        if (dataWindowOf(file.spec()) != window_ || file.channels() != channels_) fail(changedOnDisk());
+        ImageBuffer pixels = allocate(rows, int(channels_.size()));
+        file.readRows(rows.y0, rows.y1, pixels.data());
         // Colour is decoded before alpha is associated: unassociated colour is what the file's
         // transfer curve was applied to.
-        ColorTransform(sourceColorSpace_, workingColorSpace(*ocioConfig())).apply(pixels, channels_);
-        if (file_->spec().get_int_attribute("oiio:UnassociatedAlpha") != 0) premultiply(pixels, channels_);
+        toWorking_->apply(pixels, colorChannels_);
+        if (file.spec().get_int_attribute("oiio:UnassociatedAlpha") != 0) premultiply(pixels, colorChannels_);
         return pixels;
     }
 
     struct Band {
+        explicit Band(const Box2i& r) : rows(r) {}
+        const Box2i rows;
+        std::mutex mutex;
+        bool decoded = false;
         ImageBuffer pixels;
         long long delivered = 0;  // pixels handed out as tiles; the band goes when all were
     };
@@ -160,13 +166,13 @@ private:
     std::string path_;
     std::string colorSpace_;  // "auto" or an OCIO colour space name
     // Per render, set by prepare() (which the engine runs before any tile of this node).
-    std::unique_ptr<OIIO::ImageInput> file_;
     Box2i window_;
-    ColorChannels channels_;
-    std::string sourceColorSpace_;
+    std::vector<std::string> channels_;
+    ColorChannels colorChannels_;
+    std::optional<ColorTransform> toWorking_;  // set last: the node is prepared
     bool wholeFile_ = false;
-    mutable std::mutex mutex_;
-    mutable std::map<int, Band> bands_;  // by first row
+    mutable std::mutex mutex_;  // guards bands_
+    mutable std::map<int, std::shared_ptr<Band>> bands_;  // by first row
 };
 
 }  // namespace
@@ -177,7 +183,12 @@ NodeType readNodeType() {
     type.doc = "Reads an image file with OpenImageIO (EXR with any channels, TIFF, PNG, JPEG, ...) "
                "into float pixels in the working colour space (OCIO scene_linear). Channel names, "
                "data window and display window come from the file; OIIO lists R, G, B, A first. "
-               "Colour conversion touches R, G, B only; unassociated alpha (PNG) is premultiplied.";
+               "Scanline and tiled files read alike; a MIP-mapped file gives its full-resolution "
+               "level. A multi-part EXR gives part 0 and then the channels of every part with the "
+               "same data window, a name already taken becoming '<part name>.<channel>'; other "
+               "parts are left out (said by render -v). Only regular files are read (symbolic "
+               "links to them too). Colour conversion touches R, G, B only; unassociated alpha "
+               "(PNG) is premultiplied.";
     type.params = {
         {"file", ParamKind::String, "", "the image file; relative paths start at the scene file",
          true, {}},

@@ -55,6 +55,11 @@ public:
         const ImageInfo& src = *in[0];
         if (!src.rgb().valid()) fail("the input has no R, G, B channels");
         if (isFilmSpace(src)) fail("the input is already in film space");
+        // A stray film.L (a file written mid-chain, a Shuffle) would be duplicated and the
+        // division on the way back would use the wrong one.
+        if (src.hasChannel(kFilmLuminance))
+            fail(std::string("the input already has a ") + kFilmLuminance +
+                 " channel; rename or remove it (Shuffle) before ToFilmSpace");
         ImageInfo out = src;
         out.channels.push_back(kFilmLuminance);
         const ImageInfo::Rgb rgb = src.rgb();

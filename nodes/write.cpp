@@ -2,17 +2,17 @@
 
 #include "nodes/io_util.h"
 
-#include <OpenImageIO/imageio.h>
+#include <filmcomp/output_file.h>
 
-#include <unistd.h>
+#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cstdint>
+#include <ctime>
 #include <filesystem>
 #include <limits>
 #include <memory>
-#include <random>
 #include <sstream>
 
 namespace filmcomp::nodes {
@@ -133,37 +133,6 @@ std::vector<T> quantise(const ImageBuffer& pixels) {
     return codes;
 }
 
-// A file beside the target, renamed over it once complete, so that a failed or interrupted
-// write never leaves a half image behind nor destroys the previous one. Removed unless
-// committed. Its name keeps the target's extension because OIIO picks the format by it.
-class TemporaryFile {
-public:
-    explicit TemporaryFile(const fs::path& target) : target_(target) {
-        std::random_device random;
-        std::ostringstream name;
-        name << "." << target.stem().string() << ".tmp-" << ::getpid() << "-" << std::hex
-             << random() << target.extension().string();
-        path_ = target.parent_path() / name.str();
-    }
-    ~TemporaryFile() {
-        std::error_code ignored;
-        if (!committed_) fs::remove(path_, ignored);
-    }
-    TemporaryFile(const TemporaryFile&) = delete;
-    TemporaryFile& operator=(const TemporaryFile&) = delete;
-
-    const fs::path& path() const { return path_; }
-    void commit() {
-        fs::rename(path_, target_);
-        committed_ = true;
-    }
-
-private:
-    fs::path target_;
-    fs::path path_;
-    bool committed_ = false;
-};
-
 class WriteNode final : public Node {
 public:
     explicit WriteNode(const NodeDecl& decl) : WriteNode(decl, NodeParams(decl)) {}
@@ -171,20 +140,18 @@ public:
     ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override {
         return *inputs[0];
     }
+    void prepare(PrepareContext& ctx) override { timestamps_ = ctx.settings().fileTimestamps; }
     void compute(TileContext& ctx) const override { ctx.forwardInput(0); }
     bool isOutput() const override { return true; }
+    std::vector<std::string> filesWritten() const override { return {path_.string()}; }
 
+    // TemporaryOutput's errors name the file; the engine adds the node and its scene position.
     void writeOutput(ImageBuffer image, const ImageInfo& info) const override {
         const FileLayout layout = fileLayout(image, info);
         const ImageBuffer pixels = filePixels(std::move(image), layout, info);
-        try {
-            if (!path_.parent_path().empty()) fs::create_directories(path_.parent_path());
-            TemporaryFile temporary(path_);
-            save(temporary.path(), pixels, fileSpec(layout, info));
-            temporary.commit();
-        } catch (const fs::filesystem_error& e) {
-            fail(cannotWrite(e.code().message()));
-        }
+        TemporaryOutput temporary(path_.string());
+        save(temporary, pixels, fileSpec(layout, info));
+        temporary.commit();
     }
 
 private:
@@ -311,13 +278,42 @@ private:
         if (format_.kind == FileFormat::Kind::Exr) spec.attribute("compression", compression_);
         if (format_.kind == FileFormat::Kind::Jpeg)
             spec.attribute("compression", "jpeg:" + std::to_string(quality_));
+        setDateTime(spec);
         return spec;
     }
 
-    void save(const fs::path& file, const ImageBuffer& pixels, const OIIO::ImageSpec& spec) const {
-        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(file.string());
+    // OIIO's EXR and TIFF writers stamp the time of writing (EXR capDate, TIFF DateTime) into
+    // every file whose spec holds no DateTime (exroutput.cpp, tiffoutput.cpp; OpenEXR and libtiff
+    // add nothing themselves), so two renders of one scene would differ. Without timestamps the
+    // spec holds one they write nothing for: TIFF skips a null string; EXR writes an empty
+    // capDate, which OIIO reads back as no DateTime (every other value OIIO's EXR writer declines
+    // is reported on stderr by Debian's OIIO, built with debug messages on).
+    void setDateTime(OIIO::ImageSpec& spec) const {
+        if (timestamps_) {
+            const std::time_t now = std::time(nullptr);
+            std::tm local{};
+            localtime_r(&now, &local);
+            char text[32];
+            std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &local);
+            spec.attribute("DateTime", text);
+            // capDate is local time; OpenEXR's utcOffset tells which (UTC = local + utcOffset).
+            if (format_.kind == FileFormat::Kind::Exr) spec.attribute("utcOffset", float(-local.tm_gmtoff));
+        } else if (format_.kind == FileFormat::Kind::Exr) {
+            spec.attribute("DateTime", "");
+        } else if (format_.kind == FileFormat::Kind::Tiff) {
+            const char* none = nullptr;
+            spec.attribute("DateTime", OIIO::TypeString, &none);
+        }
+    }
+
+    // OIIO opens the temporary's open file (TemporaryOutput::reopenPath), never its name; the
+    // format comes from the target's extension. (OIIO 2.4's TIFF writer cannot write through an
+    // IOProxy: libtiff reads back what it wrote.)
+    void save(const TemporaryOutput& temporary, const ImageBuffer& pixels, const OIIO::ImageSpec& spec) const {
+        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path_.string());
         if (!out) fail(cannotWrite(OIIO::geterror()));
-        if (!out->open(file.string(), spec)) fail(cannotWrite(out->geterror()));
+        const std::string& file = temporary.reopenPath();
+        if (!out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
         bool written = false;
         switch (bits_) {
             case Bits::U8:
@@ -332,7 +328,15 @@ private:
                 written = out->write_image(OIIO::TypeDesc::FLOAT, pixels.data());
                 break;
         }
-        if (!written || !out->close()) fail(cannotWrite(out->geterror()));
+        if (!written || !out->close()) fail(cannotWrite(aboutTarget(out->geterror(), file)));
+    }
+
+    // OIIO's messages name the file it opened; the user knows the target.
+    std::string aboutTarget(std::string message, const std::string& opened) const {
+        const std::string target = path_.string();
+        for (size_t at = message.find(opened); at != std::string::npos; at = message.find(opened, at + target.size()))
+            message.replace(at, opened.size(), target);
+        return message;
     }
 
     std::string cannotWrite(const std::string& why) const {
@@ -356,6 +360,7 @@ private:
     std::string compression_;
     int quality_;
     std::string colorSpace_;  // the file's: resolved from "auto" by bits_
+    bool timestamps_ = false;  // RenderSettings::fileTimestamps of the render under way
 };
 
 }  // namespace
@@ -369,7 +374,9 @@ NodeType writeNodeType() {
         "under a temporary name and renamed over it, so a failed render leaves the previous file "
         "intact; missing folders are created. EXR and TIFF get every channel (EXR keeps names, "
         "data and display window); PNG gets R, G, B (or grey) and A, JPEG R, G, B (or grey), "
-        "framed to the display window. Integer pixels are clamped to [0, 1] and rounded.";
+        "framed to the display window. Integer pixels are clamped to [0, 1] and rounded. Files carry "
+        "no write time unless the render asks for it (`render --timestamp`), so one scene gives "
+        "byte-identical files.";
     type.params = {
         {"in", ParamKind::Input, "", "the image to write", true, {}},
         {"file", ParamKind::String, "", "the file to write; relative paths start at the scene file",

@@ -1,32 +1,19 @@
 // The command line as users meet it: exit codes, messages, --stats, --set, validate, graph, nodes.
+#include "tests/cli_harness.h"
 #include "tests/test_util.h"
 
-#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
 
 using filmcomp::testing::TempDir;
 using ::testing::HasSubstr;
 
 namespace {
 
-struct CliResult {
-    int status = -1;
-    std::string out;  // stdout and stderr together
-};
+using filmcomp::testing::CliResult;
 
-CliResult run(const std::string& args) {
-    CliResult r;
-    const std::string cmd = std::string(FILMCOMP_CLI) + " " + args + " 2>&1";
-    FILE* pipe = popen(cmd.c_str(), "r");
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-    const int status = pclose(pipe);
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    return r;
-}
+CliResult run(const std::string& args) { return filmcomp::testing::runCli(std::filesystem::current_path(), args); }
 
 std::string writeFile(const TempDir& dir, const std::string& name, const std::string& text) {
     const std::string path = dir.file(name);

@@ -132,6 +132,50 @@ TEST(Engine, NodeErrorsNameTheNode) {
     }
 }
 
+// A chain of `length` Grades on a small Constant.
+std::shared_ptr<const Graph> gradeChain(int length) {
+    GraphBuilder g;
+    g.add("n0", "Constant", {{"size", Value(Value::List{40, 24})}, {"color", Value(Value::List{0.25, 0.5, 1.0})}});
+    for (int i = 1; i <= length; ++i)
+        g.add("n" + std::to_string(i), "Grade", {{"in", Value("n" + std::to_string(i - 1))}, {"gain", Value(1.0)}});
+    return g.build();
+}
+
+TEST(Engine, ChainsDeeperThanAnyStackRender) {
+    // Tiles are computed by recursion; without checkpoints 3000 nodes overflowed an 8 MB stack
+    // (the CLI's robustness suite renders 100000).
+    for (int threads : {1, 2}) {
+        RenderOptions o;
+        o.threads = threads;
+        o.tileSize = 16;
+        Engine engine(gradeChain(5000), o);
+        const ImageBuffer out = engine.render("n5000");
+        EXPECT_FLOAT_EQ(out.pixel(39, 23)[1], 0.5f);
+        // Checkpoints compute tiles earlier, never twice.
+        EXPECT_EQ(engine.stats().nodes.at("n1").tiles, 6);
+        EXPECT_EQ(engine.stats().nodes.at("n128").tiles, 6);
+        EXPECT_EQ(engine.stats().nodes.at("n5000").tiles, 6);
+    }
+}
+
+TEST(Engine, ImageSizeIsCheckedBeforeAllocating) {
+    GraphBuilder g;
+    g.add("huge", "Constant", {{"size", Value(Value::List{65536, 65536})}});
+    Engine engine(g.build());
+    try {
+        engine.info("huge");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_THAT(e.what(), ::testing::HasSubstr("node 'huge': the image would be 65536 x 65536 = 4294967296 "
+                                                   "pixels, over the limit of 268435456 pixels per image"));
+    }
+    RenderOptions o;
+    o.maxImagePixels = 100;
+    GraphBuilder small;
+    small.add("c", "Constant", {{"size", Value(Value::List{10, 11})}});
+    EXPECT_THROW(Engine(small.build(), o).render("c"), Error);
+}
+
 TEST(Engine, StatsListEveryNode) {
     Scene s = sceneFromText(kTwoBranches);
     Engine engine(s.graph);

@@ -2,6 +2,8 @@
 // directly, and the guarantees around failures (no half files, old output untouched).
 #include "tests/test_util.h"
 
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -80,26 +82,29 @@ std::vector<std::string> filesIn(const fs::path& folder) {
     return names;
 }
 
-// R, G, B, A, Z floats over a data window that starts left of and above the display window
-// (0, 0)-(40, 30) and ends short of its right and bottom edges: negative, tiny and over-range
-// values in every channel.
-FileImage depthPlate() {
+// R, G, B, A, Z floats over `window` in a display window (0, 0)-(fullWidth, fullHeight):
+// negative, tiny and over-range values in every channel.
+FileImage platePixels(const Box2i& window, int fullWidth, int fullHeight) {
     FileImage image;
-    image.spec = OIIO::ImageSpec(37, 29, 5, OIIO::TypeDesc::FLOAT);
+    image.spec = OIIO::ImageSpec(window.width(), window.height(), 5, OIIO::TypeDesc::FLOAT);
     image.spec.channelnames = {"R", "G", "B", "A", "Z"};
     image.spec.alpha_channel = 3;
     image.spec.z_channel = 4;
-    image.spec.x = -5;
-    image.spec.y = -3;
+    image.spec.x = window.x0;
+    image.spec.y = window.y0;
     image.spec.full_x = 0;
     image.spec.full_y = 0;
-    image.spec.full_width = 40;
-    image.spec.full_height = 30;
-    image.pixels.resize(37 * 29 * 5);
+    image.spec.full_width = fullWidth;
+    image.spec.full_height = fullHeight;
+    image.pixels.resize(size_t(window.area()) * 5);
     for (size_t i = 0; i < image.pixels.size(); ++i)
         image.pixels[i] = float(std::sin(double(i) * 0.731) * 3.0 + 1e-3 * double(i % 7));
     return image;
 }
+
+// A data window that starts left of and above the display window (0, 0)-(40, 30) and ends short
+// of its right and bottom edges.
+FileImage depthPlate() { return platePixels(Box2i(-5, -3, 32, 26), 40, 30); }
 
 // One row of linear colours whose sRGB codes are known: kLinear[i] encodes to kSrgb8[i] in 8
 // bits and kSrgb16[i] in 16 bits (from the sRGB formula; over-range clamps, negatives go to 0).
@@ -510,6 +515,140 @@ TEST(Read, CorruptFilesAreErrors) {
             EXPECT_THAT(e.what(), HasSubstr("cannot read '" + dir.file(name) + "'")) << name;
         }
     }
+}
+
+// ---- Tiled, multi-part and MIP-mapped files ----------------------------------------------
+
+// `image` written as `path` tiled tileWidth x tileHeight (0 x 0: scanlines), in `type`.
+void writeTiled(const std::string& path, FileImage image, int tileWidth, int tileHeight,
+                OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT) {
+    image.spec.tile_width = tileWidth;
+    image.spec.tile_height = tileHeight;
+    image.spec.tile_depth = 1;
+    image.spec.set_format(type);
+    writeFile(path, image);
+}
+
+// The Read of `file` rendered with each tile size and thread count: all must equal `expected`.
+void expectSameReadEverywhere(const std::string& file, const ImageBuffer& expected) {
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", file}});
+    const auto graph = g.build();
+    for (int tileSize : {8, 16, 40, 128})
+        for (int threads : {1, 2}) {
+            RenderOptions options;
+            options.tileSize = tileSize;
+            options.threads = threads;
+            EXPECT_TRUE(filmcomp::testing::sameBits(Engine(graph, options).render("plate"), expected))
+                << file << " tile_size " << tileSize << ", " << threads << " threads";
+        }
+}
+
+ImageBuffer readOnce(const std::string& file) {
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", file}});
+    return Engine(g.build()).render("plate");
+}
+
+// 101 x 77 (no tile size divides it) from (-7, 5), so file tiles and engine tiles never align.
+FileImage oddPlate() { return platePixels(Box2i(-7, 5, 94, 82), 96, 90); }
+
+TEST(Read, TiledExrEqualsScanlineForEveryTileShape) {
+    TempDir dir;
+    const FileImage plate = oddPlate();
+    writeTiled(dir.file("scanline.exr"), plate, 0, 0);
+    const ImageBuffer expected = readOnce(dir.file("scanline.exr"));
+    ASSERT_EQ(expected.box(), Box2i(-7, 5, 94, 82));
+    ASSERT_EQ(std::vector<float>(expected.data(), expected.data() + plate.pixels.size()), plate.pixels);
+    for (auto [w, h] : {std::pair{16, 16}, std::pair{32, 32}, std::pair{64, 64}, std::pair{48, 20}}) {
+        const std::string file = dir.file("tiled" + std::to_string(w) + "x" + std::to_string(h) + ".exr");
+        writeTiled(file, plate, w, h);
+        ASSERT_EQ(readFile(file).spec.tile_width, w);
+        expectSameReadEverywhere(file, expected);
+    }
+}
+
+TEST(Read, TiledTiff16EqualsStrips) {
+    TempDir dir;
+    FileImage plate = oddPlate();
+    for (float& v : plate.pixels) v = std::fabs(v) / 4;  // within the 16-bit codes
+    writeTiled(dir.file("strips.tif"), plate, 0, 0, OIIO::TypeDesc::UINT16);
+    const ImageBuffer expected = readOnce(dir.file("strips.tif"));
+    for (auto [w, h] : {std::pair{16, 16}, std::pair{64, 32}}) {
+        const std::string file = dir.file("tiled" + std::to_string(w) + ".tif");
+        writeTiled(file, plate, w, h, OIIO::TypeDesc::UINT16);
+        ASSERT_EQ(readFile(file).spec.tile_width, w);
+        expectSameReadEverywhere(file, expected);
+    }
+}
+
+TEST(Read, MultiPartExrGivesThePartsThatShareTheDataWindow) {
+    TempDir dir;
+    const std::string path = dir.file("parts.exr");
+    auto part = [](const char* name, std::vector<std::string> channels, int x0) {
+        OIIO::ImageSpec spec(6, 4, int(channels.size()), OIIO::TypeDesc::FLOAT);
+        spec.x = x0;
+        spec.full_x = 0;
+        spec.full_width = 6;
+        spec.channelnames = std::move(channels);
+        spec.attribute("oiio:subimagename", name);
+        return spec;
+    };
+    const std::vector<OIIO::ImageSpec> parts = {
+        part("beauty", {"R", "G", "B"}, 0), part("depth", {"Z"}, 0),
+        part("diffuse", {"R", "G", "B"}, 0),  // names taken: diffuse.R, diffuse.G, diffuse.B
+        part("shifted", {"S"}, 2),            // another data window: left out
+    };
+    {
+        auto out = OIIO::ImageOutput::create(path);
+        ASSERT_TRUE(out->open(path, int(parts.size()), parts.data())) << out->geterror();
+        for (size_t p = 0; p < parts.size(); ++p) {
+            if (p > 0) {
+                ASSERT_TRUE(out->open(path, parts[p], OIIO::ImageOutput::AppendSubimage)) << out->geterror();
+            }
+            std::vector<float> px(size_t(6 * 4 * parts[p].nchannels));
+            for (size_t i = 0; i < px.size(); ++i) px[i] = float(100 * p + i);
+            ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data())) << out->geterror();
+        }
+        ASSERT_TRUE(out->close());
+    }
+
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", path}});
+    Engine engine(g.build());
+    EXPECT_EQ(engine.info("plate").channels,
+              (std::vector<std::string>{"R", "G", "B", "Z", "diffuse.R", "diffuse.G", "diffuse.B"}));
+    const ImageBuffer pixels = engine.render("plate");
+    ASSERT_EQ(pixels.channels(), 7);
+    for (int x = 0; x < 6; ++x) {
+        const float* px = pixels.pixel(x, 2);
+        const float i = float(2 * 6 + x);
+        EXPECT_EQ(px[0], 3 * i);
+        EXPECT_EQ(px[3], 100 + i);
+        EXPECT_EQ(px[4], 200 + 3 * i);
+        EXPECT_EQ(px[6], 200 + 3 * i + 2);
+    }
+    EXPECT_THAT(engine.stats().nodes.at("plate").notes,
+                ::testing::ElementsAre(HasSubstr("part 3 'shifted' left out: its data window differs")));
+}
+
+TEST(Read, MipMappedFileGivesItsFullResolutionLevel) {
+    TempDir dir;
+    FileImage plate;
+    plate.spec = OIIO::ImageSpec(64, 32, 3, OIIO::TypeDesc::FLOAT);
+    for (int i = 0; i < 64 * 32 * 3; ++i) plate.pixels.push_back(float(i % 97) / 8);
+    OIIO::ImageBuf source(plate.spec, plate.pixels.data());
+    OIIO::ImageSpec config;
+    config.tile_width = config.tile_height = 16;
+    ASSERT_TRUE(OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, source, dir.file("mip.exr"), config))
+        << OIIO::geterror();
+    auto in = OIIO::ImageInput::open(dir.file("mip.exr"));
+    ASSERT_TRUE(in && in->seek_subimage(0, 1)) << "not MIP-mapped";
+    in.reset();
+
+    const ImageBuffer pixels = readOnce(dir.file("mip.exr"));
+    ASSERT_EQ(pixels.box(), Box2i(0, 0, 64, 32));
+    EXPECT_EQ(std::vector<float>(pixels.data(), pixels.data() + plate.pixels.size()), plate.pixels);
 }
 
 TEST(Write, ParametersAreCheckedWhenTheGraphIsBuilt) {

@@ -135,8 +135,92 @@ TEST(SceneLoader, OverrideErrors) {
                              {filmcomp::parseOverride("a.square=huge")});
         FAIL();
     } catch (const filmcomp::Error& e) {
-        EXPECT_THAT(e.what(), HasSubstr("--set a.square: node 'a': 'square': expected a whole number"));
+        EXPECT_THAT(e.what(), HasSubstr("--set a.square=huge: node 'a': 'square': expected a whole number"));
     }
+}
+
+// "Billion laughs": ten lists of ten aliases of the previous one, 10^9 values from 700 bytes.
+std::string aliasBomb() {
+    std::string text = "[&l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]";
+    for (int level = 1; level <= 8; ++level) {
+        text += ", &l" + std::to_string(level) + " [";
+        for (int i = 0; i < 10; ++i) text += (i ? ", *l" : "*l") + std::to_string(level - 1);
+        text += "]";
+    }
+    return text + "]";
+}
+
+TEST(SceneLoader, AliasBombIsRefusedBeforeItExpands) {
+    EXPECT_THAT(loadError(scene("  - {id: a, type: Checkerboard, size: " + aliasBomb() + "}\n")),
+                HasSubstr("expands to more than 2000000 values"));
+    try {
+        filmcomp::parseScene(scene("  - {id: a, type: Checkerboard}\n"), "test.yaml", "",
+                             {filmcomp::parseOverride("a.size=" + aliasBomb())});
+        FAIL();
+    } catch (const filmcomp::Error& e) {
+        EXPECT_THAT(e.what(), ::testing::StartsWith("--set a.size:1:"));
+        EXPECT_THAT(e.what(), HasSubstr("expands to more than"));
+    }
+}
+
+TEST(SceneLoader, AliasesAreAllowedAndKeepTheirOwnPosition) {
+    // A modest alias is fine; an alias that repeats a node is reported where the alias stands.
+    EXPECT_EQ(loadError(scene("  - {id: a, type: Checkerboard, size: &s [64, 32]}\n"
+                              "  - {id: b, type: Checkerboard, size: *s}\n")),
+              "");
+    EXPECT_THAT(loadError(scene("  - &n {id: a, type: Checkerboard}\n  - *n\n")),
+                HasSubstr("test.yaml:4:5: duplicate node id 'a'"));
+}
+
+TEST(SceneLoader, OneDocumentPerSceneFile) {
+    EXPECT_THAT(loadError(scene("  - {id: a, type: Checkerboard}\n---\nfilmcomp: 1\n")),
+                HasSubstr("more than one YAML document"));
+    EXPECT_EQ(loadError(scene("  - {id: a, type: Checkerboard}\n...\n")), "");
+}
+
+TEST(SceneLoader, DeepNestingIsAClearError) {
+    for (int depth : {150, 5000, 100000}) {
+        const std::string deep = std::string(size_t(depth), '[') + std::string(size_t(depth), ']');
+        EXPECT_THAT(loadError(scene("  - {id: a, type: Checkerboard, size: " + deep + "}\n")),
+                    HasSubstr("nested deeper than 100 levels"))
+            << depth;
+    }
+}
+
+TEST(SceneLoader, SubnormalAndUnderflowingNumbersAreNumbers) {
+    EXPECT_EQ(loadError(scene("  - {id: a, type: Checkerboard}\n  - {id: g, type: Grade, in: a, gain: 1e-310}\n")),
+              "");
+    EXPECT_EQ(filmcomp::Value::scalar("1e-310").asNumber(), 1e-310);
+    EXPECT_EQ(filmcomp::Value::scalar("1e-400").asNumber(), 0.0);
+    EXPECT_FALSE(filmcomp::Value::scalar("1e400").isNumber());
+}
+
+TEST(SceneLoader, IdsHaveNoDots) {
+    EXPECT_THAT(loadError(scene("  - {id: v1.2, type: Checkerboard}\n")),
+                HasSubstr("test.yaml:3:10: node id 'v1.2' must not contain '.'"));
+}
+
+TEST(SceneLoader, SettingsStayInRange) {
+    EXPECT_THAT(loadError("filmcomp: 1\nsettings: {cache_mb: 1e300}\nnodes: []\n"),
+                HasSubstr("test.yaml:2:22: cache_mb must be between 0 and"));
+    EXPECT_THAT(loadError("filmcomp: 1\nsettings: {threads: 1e300}\nnodes: []\n"), HasSubstr("whole number"));
+    EXPECT_THAT(loadError("filmcomp: 1\nsettings: {max_image_pixels: 0}\nnodes: []\n"),
+                HasSubstr("max_image_pixels must be"));
+}
+
+TEST(SceneLoader, ErrorsFromSetNameTheArgument) {
+    const std::string text = scene("  - {id: a, type: Checkerboard}\n  - {id: g, type: Grade, in: a}\n");
+    try {
+        filmcomp::parseScene(text, "test.yaml", "", {filmcomp::parseOverride("g.in=g")});
+        FAIL();
+    } catch (const filmcomp::Error& e) {
+        EXPECT_THAT(e.what(), ::testing::StartsWith("--set g.in=g: node 'g': cycle"));
+    }
+}
+
+TEST(SceneLoader, PathsWithNulBytesAreRefused) {
+    EXPECT_THAT(loadError(scene("  - {id: r, type: Read, file: \"sub/safe.exr\\0/../../escaped.exr\"}\n")),
+                HasSubstr("the path contains a NUL byte"));
 }
 
 TEST(SceneLoader, MissingSceneFile) {

@@ -1,5 +1,6 @@
 // filmcomp command line: a thin client of the engine library.
 #include <filmcomp/engine.h>
+#include <filmcomp/output_file.h>
 #include <filmcomp/scene.h>
 
 #include <unistd.h>
@@ -24,7 +25,7 @@ const char* kUsage = R"(filmcomp - photographic depth-of-field compositor
 
 usage:
   filmcomp render SCENE [--threads N] [--tile-size N] [--stats FILE.json]
-                        [--set ID.KEY=VALUE ...] [--quiet] [-v]
+                        [--set ID.KEY=VALUE ...] [--timestamp] [--quiet] [-v]
   filmcomp validate SCENE [--set ID.KEY=VALUE ...]
   filmcomp graph SCENE          Graphviz dot of the scene on stdout
   filmcomp nodes                every node type with its parameters and defaults
@@ -33,9 +34,11 @@ usage:
 render options:
   --threads N       worker threads (0 = all cores; default: the scene's settings.threads)
   --tile-size N     tile edge in pixels (default: the scene's settings.tile_size, else 128)
-  --stats FILE      write per-node statistics as JSON
+  --stats FILE      write per-node statistics as JSON (never over the scene or a file it reads or writes)
   --set ID.KEY=VAL  override a node parameter (VAL is YAML, e.g. --set blur.size=24)
-  --quiet           no progress bar
+  --timestamp       put the write time in EXR and TIFF headers (left out by default, so one
+                    scene always gives byte-identical files)
+  --quiet           no progress bar and no "wrote" lines; warnings and errors still show
   -v                print what each node decided (e.g. effects skipped as nil)
 
 exit status: 0 success, 1 scene or render error, 2 command-line misuse
@@ -64,7 +67,7 @@ struct UsageError : std::runtime_error {
 struct Options {
     std::string command, scene, statsFile;
     int threads = -1, tileSize = -1;
-    bool quiet = false, verbose = false;
+    bool quiet = false, verbose = false, timestamp = false;
     std::vector<ParamOverride> overrides;
 };
 
@@ -97,6 +100,7 @@ Options parseArgs(int argc, char** argv) {
                 throw UsageError(e.what());
             }
         } else if (a == "--quiet" || a == "-q") o.quiet = true;
+        else if (a == "--timestamp") o.timestamp = true;
         else if (a == "-v" || a == "--verbose") o.verbose = true;
         else if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "'");
         else if (o.scene.empty()) o.scene = a;
@@ -136,12 +140,36 @@ void writeStats(const std::string& path, const RenderStats& stats) {
         first = false;
     }
     os << "\n  },\n  \"seconds\": " << std::setprecision(6) << stats.seconds << "\n}\n";
+    writeFileAtomically(path, os.str());
+}
+
+// --stats must never replace what the render reads or makes: refused before anything runs.
+void checkStatsPath(const std::string& path, const Scene& scene, const std::string& scenePath) {
+    auto refuse = [&](const std::string& what) {
+        throw Error("--stats " + path + ": would overwrite " + what);
+    };
     std::error_code ec;
-    const auto parent = std::filesystem::path(path).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-    std::ofstream out(path);
-    out << os.str();
-    if (!out) throw Error("cannot write statistics to '" + path + "'");
+    if (std::filesystem::is_directory(path, ec)) throw Error("--stats " + path + ": is a directory, not a file");
+    if (sameFile(path, scenePath)) refuse("the scene file");
+    const Graph& g = *scene.graph;
+    for (size_t i = 0; i < g.size(); ++i) {
+        const Graph::Entry& e = g.entry(i);
+        for (const std::string& file : e.node->filesRead())
+            if (sameFile(path, file)) refuse("'" + file + "', which node '" + e.decl.id + "' reads");
+        for (const std::string& file : e.node->filesWritten())
+            if (sameFile(path, file)) refuse("'" + file + "', which node '" + e.decl.id + "' writes");
+    }
+}
+
+RenderOptions renderOptions(const Options& o, const Scene& scene) {
+    RenderOptions ro;
+    ro.threads = o.threads >= 0 ? o.threads : scene.settings.threads;
+    ro.tileSize = o.tileSize > 0 ? o.tileSize : scene.settings.tileSize;
+    ro.cacheBytes = size_t(scene.settings.cacheMegabytes * 1024 * 1024);
+    ro.maxImagePixels = scene.settings.maxImagePixels;
+    ro.settings.camera = scene.settings.camera;
+    ro.settings.fileTimestamps = o.timestamp;
+    return ro;
 }
 
 // A one-line bar on stderr, shown only once a render has taken a second (short renders stay quiet).
@@ -172,9 +200,9 @@ private:
     bool shown_ = false;
 };
 
-// Data problems the render worked around (e.g. NaN pixels replaced) are warnings, always shown.
-void warnAboutCounts(const Engine& engine, bool quiet) {
-    if (quiet) return;
+// Data problems the render worked around (e.g. NaN pixels replaced) are warnings, always shown,
+// --quiet or not: a farm log is where they matter most.
+void warnAboutCounts(const Engine& engine) {
     const Graph& g = engine.graph();
     for (size_t i = 0; i < g.size(); ++i) {
         const auto& e = g.entry(i);
@@ -188,11 +216,8 @@ int render(const Options& o) {
     Scene scene = loadScene(o.scene, o.overrides);
     if (scene.graph->outputs().empty())
         throw Error("the scene has no output (Write) node to render", SourceLocation{o.scene, 0, 0});
-    RenderOptions ro;
-    ro.threads = o.threads >= 0 ? o.threads : scene.settings.threads;
-    ro.tileSize = o.tileSize > 0 ? o.tileSize : scene.settings.tileSize;
-    ro.cacheBytes = size_t(scene.settings.cacheMegabytes * 1024 * 1024);
-    ro.settings.camera = scene.settings.camera;
+    if (!o.statsFile.empty()) checkStatsPath(o.statsFile, scene, o.scene);
+    RenderOptions ro = renderOptions(o, scene);
     ProgressBar bar(!o.quiet && isatty(STDERR_FILENO));
     ro.progress = [&bar](double f) { bar.update(f); };
     Engine engine(scene.graph, ro);
@@ -203,7 +228,7 @@ int render(const Options& o) {
         throw;
     }
     if (!o.statsFile.empty()) writeStats(o.statsFile, engine.stats());
-    warnAboutCounts(engine, o.quiet);
+    warnAboutCounts(engine);
     if (o.verbose) {
         const Graph& g = engine.graph();
         for (size_t i = 0; i < g.size(); ++i) {
@@ -291,12 +316,16 @@ int main(int argc, char** argv) {
         return kExitUsage;
     }
     try {
-        if (o.command == "render") return render(o);
+        if (o.command == "render") {
+            // Ctrl-C or a farm's kill must not leave half-written outputs behind.
+            removeTemporaryOutputsOnSignal();
+            return render(o);
+        }
         if (o.command == "validate") {
             // Beyond parsing: every node's image description, so missing files and channel
             // mismatches are found without rendering.
             Scene scene = loadScene(o.scene, o.overrides);
-            Engine engine(scene.graph);
+            Engine engine(scene.graph, renderOptions(o, scene));
             for (size_t i = 0; i < scene.graph->size(); ++i)
                 if (!scene.graph->entry(i).node->isOutput()) engine.info(scene.graph->entry(i).decl.id);
             std::cout << o.scene << ": ok\n";
@@ -304,6 +333,9 @@ int main(int argc, char** argv) {
         }
         if (o.command == "graph") return graphviz(o);
         return listNodes();
+    } catch (const std::bad_alloc&) {
+        std::cerr << "filmcomp: error: out of memory\n";
+        return kExitError;
     } catch (const std::exception& e) {
         std::cerr << "filmcomp: error: " << oneLine(e.what()) << "\n";
         return kExitError;

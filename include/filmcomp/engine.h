@@ -16,6 +16,9 @@ struct RenderOptions {
     int threads = 0;      // 0 = all cores
     int tileSize = 128;
     size_t cacheBytes = size_t(1) << 30;  // what may stay cached once no pending request needs it
+    // Largest data window of any node, in pixels (16384 x 16384 by default): checked when images
+    // are described, before any pixel is allocated.
+    int64_t maxImagePixels = int64_t(1) << 28;
     RenderSettings settings;
     // Called with the fraction done (0..1) from the rendering threads, serialised.
     std::function<void(double)> progress;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace filmcomp {
@@ -33,7 +34,11 @@ private:
     Graph() = default;
     std::vector<Entry> entries_;
     std::vector<int> order_;
+    std::unordered_map<std::string, int> index_;  // by id
 };
+
+// Whether two paths name one file, existing or not (through symlinks, "..", hard links).
+bool sameFile(const std::string& a, const std::string& b);
 
 // Convenience for building graphs in code without a scene file:
 //   GraphBuilder g;

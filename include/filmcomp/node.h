@@ -58,6 +58,9 @@ private:
 // Per-render facts nodes may consult, e.g. the physical camera declared once in the scene.
 struct RenderSettings {
     Value camera;  // settings.camera of the scene (a map), or null
+    // Outputs carry the time they were written (EXR capDate, TIFF DateTime). Off by default, so
+    // one scene gives byte-identical files (`filmcomp render --timestamp` turns it on).
+    bool fileTimestamps = false;
 };
 
 class PrepareContext {
@@ -118,6 +121,11 @@ public:
     // "region of interest is the requested region"). Scatter nodes pad by their reach.
     virtual Box2i inputRegion(size_t /*slot*/, const Box2i& outputTile) const { return outputTile; }
     virtual void compute(TileContext& ctx) const = 0;
+
+    // Files this node reads and writes, as resolved paths. The graph refuses two nodes writing one
+    // file and a node writing a file the graph reads; the CLI refuses --stats onto any of them.
+    virtual std::vector<std::string> filesRead() const { return {}; }
+    virtual std::vector<std::string> filesWritten() const { return {}; }
 
     // Sinks (Write): the engine assembles the input's whole data window and hands it over (by
     // value: a sink may convert it in place instead of holding a second frame).

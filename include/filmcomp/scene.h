@@ -2,6 +2,7 @@
 // Scene files: YAML documents declaring a graph (see README "Scene file reference").
 #include <filmcomp/graph.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@ struct SceneSettings {
     int tileSize = 128;
     int threads = 0;  // 0 = all cores
     double cacheMegabytes = 1024;
+    int64_t maxImagePixels = int64_t(1) << 28;  // see RenderOptions::maxImagePixels
     Value camera;     // settings.camera, for ops that say `camera: scene`
 };
 

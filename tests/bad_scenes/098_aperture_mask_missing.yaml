@@ -1,4 +1,4 @@
-# expect: node 'blur': 'aperture': cannot read aperture image 'no_such_mask.png': Invalid image file "no_such_mask.png": Could not open file "no_such_mask.png"
+# expect: node 'blur': 'aperture': cannot read aperture image 'no_such_mask.png': no such file
 # at: 6:69
 filmcomp: 1
 nodes:

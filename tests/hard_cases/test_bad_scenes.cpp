@@ -7,6 +7,7 @@
 //   # expect: <a substring of the error message>
 //   # at: LINE:COLUMN      (or "# at: none" when the error has no position in the scene)
 // Relative paths in the scenes name the fixtures made by makeFixtures() below.
+#include "tests/cli_harness.h"
 #include "tests/image_files.h"
 #include "tests/test_util.h"
 
@@ -26,67 +27,20 @@
 #include <memory>
 #include <sstream>
 #include <thread>
-#include <sys/wait.h>
 
 namespace fs = std::filesystem;
+using filmcomp::testing::CliResult;
+using filmcomp::testing::readBytes;
+using filmcomp::testing::runCli;
+using filmcomp::testing::snapshot;
 using filmcomp::testing::TempDir;
+using filmcomp::testing::writeBytes;
 using filmcomp::testing::writeExr;
 using ::testing::HasSubstr;
 
 namespace {
 
 const fs::path kCorpus = fs::path(FILMCOMP_SOURCE_DIR) / "tests" / "bad_scenes";
-
-struct CliResult {
-    int status = -1;      // exit status, or 128 + signal
-    bool signalled = false;
-    std::string out;      // stdout and stderr together
-};
-
-std::string shellQuote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-// Runs the CLI in `cwd`. Under AddressSanitizer an impossible allocation must throw
-// std::bad_alloc like it does in a normal build, not abort.
-CliResult runCli(const fs::path& cwd, const std::string& args) {
-    const char* asan = std::getenv("ASAN_OPTIONS");
-    const std::string env = "ASAN_OPTIONS=" + shellQuote(std::string(asan ? asan : "") + ":allocator_may_return_null=1");
-    const std::string cmd = "cd " + shellQuote(cwd.string()) + " && ulimit -c 0 && " + env + " " + FILMCOMP_CLI + " " + args + " 2>&1";
-    CliResult r;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-    const int status = pclose(pipe);
-    r.signalled = WIFSIGNALED(status);
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    // The shell reports a child killed by a signal as 128 + signal.
-    if (r.status > 128) r.signalled = true;
-    return r;
-}
-
-std::string readBytes(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-void writeBytes(const fs::path& p, const std::string& bytes) {
-    std::ofstream out(p, std::ios::binary);
-    out << bytes;
-}
-
-// Every file and folder under `root` with its contents ("<dir>" for folders).
-std::map<std::string, std::string> snapshot(const fs::path& root) {
-    std::map<std::string, std::string> files;
-    for (const auto& e : fs::recursive_directory_iterator(root))
-        files[fs::relative(e.path(), root).string()] = e.is_directory() ? "<dir>" : readBytes(e.path());
-    return files;
-}
 
 // The EXR with its data window header field replaced (OpenEXR stores box2i as 4 little-endian
 // int32 after "dataWindow\0box2i\0" and the 4-byte attribute size).
@@ -192,14 +146,7 @@ SceneRun renderInFreshFolder(const std::string& name, const fs::path& dir) {
     const auto before = snapshot(dir);
     SceneRun run;
     run.cli = runCli(dir, "render " + name);
-    const auto after = snapshot(dir);
-    for (const auto& [file, bytes] : before) {
-        auto it = after.find(file);
-        if (it == after.end()) run.damage.push_back(file + " was removed");
-        else if (it->second != bytes) run.damage.push_back(file + " was changed");
-    }
-    for (const auto& [file, bytes] : after)
-        if (!before.count(file)) run.damage.push_back(file + " was left behind");
+    run.damage = filmcomp::testing::damage(before, snapshot(dir));
     return run;
 }
 
@@ -256,6 +203,7 @@ TEST_P(BadScene, FailsCleanlyAndTouchesNothing) {
     if (std::getenv("FILMCOMP_SHOW_ERRORS")) std::printf("%s -> %s", name.c_str(), r.out.c_str());
 
     EXPECT_FALSE(r.signalled) << "crashed:\n" << r.out;
+    EXPECT_FALSE(r.timedOut) << "hung:\n" << r.out;
     EXPECT_EQ(r.status, 1) << r.out;
     // One line: "filmcomp: error: FILE:LINE:COLUMN: ...".
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;

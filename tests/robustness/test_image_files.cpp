@@ -1,0 +1,430 @@
+// Red team, image files (issue 9): hostile files given to Read and to Defocus's aperture image,
+// through the real command line. A broken file is one clean error line (no chatter from the
+// image libraries), a file that is not a regular file is refused before anything opens it (no
+// hang), running out of descriptors says so, and tiled, multi-part and MIP-mapped files render.
+// Nothing may crash, and the folder stays as it was unless the render was meant to succeed.
+#include "tests/robustness/robustness_util.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace {
+
+using filmcomp::testing::CliResult;
+using filmcomp::testing::readBytes;
+using namespace filmcomp::testing::robustness;
+
+// plate.exr-sized noise (incompressible, so that a cut really loses pixels) in any format OIIO
+// writes, tiled when tile > 0.
+std::string noiseImage(const std::string& extension, OIIO::TypeDesc type, int tile = 0, int width = 64,
+                       int height = 48) {
+    filmcomp::testing::TempDir tmp;
+    OIIO::ImageSpec spec(width, height, 3, type);
+    spec.tile_width = spec.tile_height = tile;
+    OIIO::ImageBuf buf(spec);
+    OIIO::ImageBufAlgo::noise(buf, "uniform", 0.f, 1.f, false, 3);
+    const std::string file = tmp.file("noise." + extension);
+    if (!buf.write(file)) throw std::runtime_error(buf.geterror());
+    return readBytes(file);
+}
+
+std::string readScene(const std::string& file) {
+    return sceneHeader() + "  - {id: plate, type: Read, file: " + file + "}\n" +
+           "  - {id: out, type: Write, in: plate, file: out.exr}\n";
+}
+
+std::string apertureScene(const std::string& file) {
+    return sceneHeader() + "  - {id: plate, type: Read, file: plate.exr}\n" +
+           "  - {id: blur, type: Defocus, in: plate, size: 5, aperture: {image: " + file + "}}\n" +
+           "  - {id: out, type: Write, in: blur, file: out.exr}\n";
+}
+
+// Renders `scene` in `f` (prepared by the caller); expects one clean error line with
+// `substrings` and the folder untouched.
+void expectRefusedIn(RobustFolder& f, const std::string& scene, const std::vector<std::string>& substrings,
+                     int timeoutSeconds = 10) {
+    f.scene(scene);
+    const CliResult r = f.run("render scene.yaml", timeoutSeconds);
+    EXPECT_TRUE(cleanFailure(r, substrings));
+    EXPECT_TRUE(f.untouched());
+}
+
+// The same in a fresh folder holding `bytes` as `file`, whose name the error must contain.
+void expectRefused(const std::string& file, const std::string& bytes, const std::string& scene,
+                   std::vector<std::string> substrings) {
+    RobustFolder f;
+    f.write(file, bytes);
+    substrings.push_back(file);
+    expectRefusedIn(f, scene, substrings, 30);
+}
+
+void expectReadRefused(const std::string& file, const std::string& bytes, const std::vector<std::string>& substrings) {
+    expectRefused(file, bytes, readScene(file), substrings);
+}
+
+uint32_t crc32(const uint8_t* data, size_t n) {
+    uint32_t crc = 0xffffffffu;
+    for (size_t i = 0; i < n; ++i) {
+        crc ^= data[i];
+        for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+}
+
+void putBigEndian(std::string& s, size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i) s[at + size_t(i)] = char((v >> (24 - 8 * i)) & 0xff);
+}
+
+// The PNG with its header (IHDR, the first chunk) claiming width x height, checksum fixed.
+std::string pngClaiming(std::string png, uint32_t width, uint32_t height) {
+    putBigEndian(png, 16, width);
+    putBigEndian(png, 20, height);
+    putBigEndian(png, 29, crc32(reinterpret_cast<const uint8_t*>(png.data()) + 12, 17));
+    return png;
+}
+
+// The little-endian TIFF with its first directory's ImageWidth and ImageLength (SHORT or LONG)
+// set to width x height.
+std::string tiffClaiming(std::string tiff, uint16_t width, uint16_t height) {
+    auto u16 = [&](size_t at) { return uint16_t(uint8_t(tiff[at]) | uint8_t(tiff[at + 1]) << 8); };
+    if (tiff.compare(0, 2, "II") != 0) throw std::runtime_error("not a little-endian TIFF");
+    uint32_t ifd = 0;
+    std::memcpy(&ifd, &tiff[4], 4);
+    for (uint16_t i = 0, n = u16(ifd); i < n; ++i) {
+        const size_t entry = ifd + 2 + 12 * size_t(i);
+        const uint16_t tag = u16(entry);
+        if (tag != 256 && tag != 257) continue;
+        const uint32_t value = tag == 256 ? width : height;  // SHORT or LONG: low bytes first
+        std::memset(&tiff[entry + 8], 0, 4);
+        std::memcpy(&tiff[entry + 8], &value, u16(entry + 2) == 3 ? 2 : 4);
+    }
+    return tiff;
+}
+
+// The pixels of an image file as stored, as floats.
+std::vector<float> pixelsOf(const std::string& path) {
+    OIIO::ImageBuf buf(path);
+    std::vector<float> px(size_t(buf.spec().image_pixels()) * size_t(buf.nchannels()));
+    if (!buf.get_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, px.data())) ADD_FAILURE() << buf.geterror();
+    return px;
+}
+
+// --- Broken files ---------------------------------------------------------------------------
+
+TEST(RobustImageFiles, TruncatedPngIsOneLineWithoutLibpngChatter) {
+    const std::string png = noiseImage("png", OIIO::TypeDesc::UINT8);
+    expectReadRefused("cut.png", png.substr(0, png.size() / 2), {"cannot read 'cut.png'", "PNG read error"});
+}
+
+TEST(RobustImageFiles, PngCutInsideItsHeader) {
+    expectReadRefused("header.png", noiseImage("png", OIIO::TypeDesc::UINT8).substr(0, 30),
+                      {"cannot read 'header.png'", "IHDR"});
+}
+
+TEST(RobustImageFiles, CorruptPngData) {
+    std::string png = noiseImage("png", OIIO::TypeDesc::UINT8);
+    for (size_t i = png.size() / 3; i < png.size() * 2 / 3; i += 97) png[i] = char(png[i] ^ 0x5a);
+    expectReadRefused("corrupt.png", png, {"cannot read 'corrupt.png'"});
+}
+
+TEST(RobustImageFiles, TruncatedExrPixels) {
+    const std::string exr = noiseImage("exr", OIIO::TypeDesc::HALF);
+    expectReadRefused("cut.exr", exr.substr(0, exr.size() * 2 / 3), {"cannot read 'cut.exr'"});
+}
+
+TEST(RobustImageFiles, TruncatedTiledExr) {
+    const std::string exr = noiseImage("exr", OIIO::TypeDesc::HALF, 16);
+    expectReadRefused("cut.exr", exr.substr(0, exr.size() * 2 / 3), {"cannot read 'cut.exr'"});
+}
+
+TEST(RobustImageFiles, CorruptExrHeader) {
+    std::string exr = noiseImage("exr", OIIO::TypeDesc::HALF);
+    for (size_t i = 8; i < 200 && i < exr.size(); i += 7) exr[i] = char(exr[i] ^ 0xff);
+    expectReadRefused("corrupt.exr", exr, {"cannot read 'corrupt.exr'"});
+}
+
+TEST(RobustImageFiles, TruncatedTiff) {
+    const std::string tif = noiseImage("tif", OIIO::TypeDesc::UINT16);
+    expectReadRefused("cut.tif", tif.substr(0, tif.size() / 2), {"cannot read 'cut.tif'"});
+}
+
+TEST(RobustImageFiles, TruncatedTiledTiff) {
+    const std::string tif = noiseImage("tif", OIIO::TypeDesc::UINT16, 16);
+    expectReadRefused("cut.tif", tif.substr(0, tif.size() / 2), {"cannot read 'cut.tif'"});
+}
+
+TEST(RobustImageFiles, TruncatedJpegRendersGreyOrFailsInOneLine) {
+    // libjpeg completes a cut file with grey and a warning: either outcome is fair, chatter is not.
+    RobustFolder f;
+    const std::string jpg = noiseImage("jpg", OIIO::TypeDesc::UINT8);
+    f.write("cut.jpg", jpg.substr(0, jpg.size() / 2));
+    f.scene(readScene("cut.jpg"));
+    const CliResult r = f.run("render scene.yaml --quiet", 30);
+    EXPECT_TRUE(succeededOrCleanFailure(r, {"cut.jpg"}));
+    if (r.status == 0) {
+        EXPECT_EQ(r.out, "") << "a successful quiet render prints nothing";
+    }
+    EXPECT_TRUE(f.untouchedUnlessSucceeded(r));
+}
+
+TEST(RobustImageFiles, CorruptJpeg) {
+    std::string jpg = noiseImage("jpg", OIIO::TypeDesc::UINT8);
+    for (size_t i = 2; i < 400 && i < jpg.size(); i += 5) jpg[i] = char(jpg[i] ^ 0x33);
+    expectReadRefused("corrupt.jpg", jpg, {"cannot read 'corrupt.jpg'"});
+}
+
+TEST(RobustImageFiles, ZeroByteFiles) {
+    for (const char* name : {"empty.png", "empty.exr", "empty.tif", "empty.jpg"}) {
+        SCOPED_TRACE(name);
+        expectReadRefused(name, "", {"cannot read"});
+    }
+}
+
+TEST(RobustImageFiles, TextWithAnImageExtension) {
+    for (const char* name : {"notes.png", "notes.exr", "notes.tif", "notes.jpg"}) {
+        SCOPED_TRACE(name);
+        expectReadRefused(name, "these are notes, not pixels\n", {"cannot read"});
+    }
+}
+
+TEST(RobustImageFiles, PngHeaderClaiming60000x60000IsOverThePixelLimit) {
+    expectReadRefused("huge.png", pngClaiming(noiseImage("png", OIIO::TypeDesc::UINT8), 60000, 60000),
+                      {"node 'plate'", "pixels"});
+}
+
+TEST(RobustImageFiles, TiffHeaderClaiming60000x60000IsOverThePixelLimit) {
+    expectReadRefused("huge.tif", tiffClaiming(noiseImage("tif", OIIO::TypeDesc::UINT8), 60000, 60000),
+                      {"node 'plate'", "pixels"});
+}
+
+// --- Files that are not regular files -------------------------------------------------------
+
+TEST(RobustImageFiles, FifoIsRefusedWithoutBlocking) {
+    RobustFolder f;
+    ASSERT_EQ(::mkfifo(f.path("pipe.exr").c_str(), 0644), 0);
+    expectRefusedIn(f, readScene("pipe.exr"), {"cannot read 'pipe.exr'", "FIFO", "not a regular file"});
+}
+
+TEST(RobustImageFiles, DevicesAreRefusedWithoutReading) {
+    for (const char* device : {"/dev/zero", "/dev/urandom", "/dev/null"}) {
+        SCOPED_TRACE(device);
+        RobustFolder f;
+        expectRefusedIn(f, readScene(device), {std::string("cannot read '") + device + "'", "character device"});
+    }
+}
+
+TEST(RobustImageFiles, SymlinksToADeviceOrToNothingAreRefused) {
+    const std::pair<const char*, const char*> links[] = {{"/dev/zero", "not a regular file"},
+                                                         {"gone.exr", "symbolic link to a missing file"}};
+    for (const auto& [target, why] : links) {
+        SCOPED_TRACE(target);
+        RobustFolder f;
+        fs::create_symlink(target, f.path("link.exr"));
+        expectRefusedIn(f, readScene("link.exr"), {"cannot read 'link.exr'", why});
+    }
+}
+
+TEST(RobustImageFiles, DirectoryNamedLikeAnImage) {
+    RobustFolder f;
+    fs::create_directory(f.path("folder.exr"));
+    expectRefusedIn(f, readScene("folder.exr"), {"cannot read 'folder.exr'", "directory"});
+}
+
+TEST(RobustImageFiles, SymlinkLoop) {
+    // The loop lives outside the snapshotted folder, whose walk would trip over it.
+    filmcomp::testing::TempDir loop;
+    fs::create_symlink("b.exr", loop.path() / "a.exr");
+    fs::create_symlink("a.exr", loop.path() / "b.exr");
+    RobustFolder f;
+    expectRefusedIn(f, readScene(loop.file("a.exr")),
+                    {"cannot read '" + loop.file("a.exr") + "'", "symbolic links"});
+}
+
+TEST(RobustImageFiles, SymlinkToARegularFileRenders) {
+    RobustFolder f;
+    fs::create_symlink("plate.exr", f.path("link.exr"));
+    f.scene(readScene("link.exr"));
+    const CliResult r = f.run("render scene.yaml --quiet", 30);
+    EXPECT_TRUE(succeeded(r));
+    EXPECT_EQ(pixelsOf(f.path("out.exr").string()), pixelsOf(f.path("plate.exr").string()));
+    EXPECT_TRUE(f.untouched({"work/out.exr"}));
+}
+
+TEST(RobustImageFiles, FileWithoutReadPermission) {
+    RobustFolder f;
+    f.write("secret.exr", plateExrBytes());
+    ASSERT_EQ(::chmod(f.path("secret.exr").c_str(), 0), 0);
+    f.scene(readScene("secret.exr"));
+    // Permissions do not stop root: then the CLI runs as nobody (the folder is world-readable).
+    std::string prefix;
+    if (::geteuid() == 0) {
+        if (::system("setpriv --reuid=65534 --regid=65534 --clear-groups true >/dev/null 2>&1") != 0)
+            GTEST_SKIP() << "running as root without setpriv to drop the privilege";
+        prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups env";
+    }
+    const CliResult r = f.run("render scene.yaml", 30, prefix);
+    EXPECT_TRUE(cleanFailure(r, {"cannot read 'secret.exr'", "permission denied"}));
+    EXPECT_TRUE(f.untouched());
+}
+
+// --- Descriptors ----------------------------------------------------------------------------
+
+TEST(RobustImageFiles, RunningOutOfDescriptorsSaysSo) {
+    // UBSan checks a virtual call's object by writing its memory into a pipe: with no descriptor
+    // left for the pipe it calls every such object invalid, so sanitizer builds cannot run this.
+    if (kAsanBuild) GTEST_SKIP() << "UndefinedBehaviorSanitizer's vptr check needs spare descriptors";
+    // Whichever file first meets the limit (the OCIO config, the plate) must say why in one
+    // line; OIIO alone would call the plate "not an OpenEXR file". Some limit is met by the
+    // plate. The shell keeps descriptors 3 to 9 open (its redirections need ten), so the CLI
+    // starts with few to spare.
+    bool plateMetTheLimit = false;
+    for (int limit = 11; limit <= 24; ++limit) {
+        SCOPED_TRACE("ulimit -n " + std::to_string(limit));
+        RobustFolder f;
+        f.scene(readScene("plate.exr"));
+        const CliResult r = f.run("render scene.yaml --quiet", 30,
+                                  "exec 3</dev/null 4</dev/null 5</dev/null 6</dev/null 7</dev/null 8</dev/null "
+                                  "9</dev/null && ulimit -n " + std::to_string(limit) + " &&");
+        // The shell or the loader itself found no descriptor: the CLI did not run.
+        if (r.status == 2 || r.status == 127) continue;
+        EXPECT_TRUE(succeededOrCleanFailure(r));
+        EXPECT_EQ(r.out.find("not an OpenEXR file"), std::string::npos) << r.out;
+        plateMetTheLimit |= r.out.find("cannot read 'plate.exr': too many open files (the limit is " +
+                                       std::to_string(limit)) != std::string::npos;
+        EXPECT_TRUE(f.untouchedUnlessSucceeded(r));
+        if (r.status == 0) break;
+    }
+    EXPECT_TRUE(plateMetTheLimit);
+}
+
+TEST(RobustImageFiles, ThreeHundredReadsOfATiledFileRenderWithSixtyFourDescriptors) {
+    // Read holds its file open only while it decodes a band.
+    RobustFolder f;
+    f.write("tiled.exr", noiseImage("exr", OIIO::TypeDesc::HALF, 16));
+    std::string text = sceneHeader() + "  - {id: r0, type: Read, file: tiled.exr}\n";
+    std::string last = "r0";
+    for (int i = 1; i < 300; ++i) {
+        const std::string id = "r" + std::to_string(i), sum = "m" + std::to_string(i);
+        text += "  - {id: " + id + ", type: Read, file: tiled.exr}\n";
+        text += "  - {id: " + sum + ", type: Merge, in: " + last + ", b: " + id + ", operation: plus}\n";
+        last = sum;
+    }
+    f.scene(text + "  - {id: out, type: Write, in: " + last + ", file: out.exr}\n");
+    const CliResult r = f.run("render scene.yaml --quiet --tile-size 16", 120, "ulimit -n 64 &&");
+    EXPECT_TRUE(succeeded(r));
+    EXPECT_TRUE(f.untouched({"work/out.exr"}));
+}
+
+// --- Files that must render -----------------------------------------------------------------
+
+// Renders Read(file) -> out.exr with each option set; out.exr must hold the file's pixels.
+void expectRendersExactly(RobustFolder& f, const std::string& file, const std::vector<float>& expected) {
+    f.scene(readScene(file));
+    for (const char* options : {" --tile-size 16", " --tile-size 40 --threads 1", " --tile-size 128"}) {
+        SCOPED_TRACE(file + options);
+        const CliResult r = f.run(std::string("render scene.yaml --quiet") + options, 60);
+        EXPECT_TRUE(succeeded(r));
+        EXPECT_EQ(pixelsOf(f.path("out.exr").string()), expected);
+        EXPECT_TRUE(f.untouched({"work/out.exr"}));
+    }
+}
+
+TEST(RobustImageFiles, TiledExrRendersAtEveryTileSize) {
+    RobustFolder f;
+    f.write("scanline.exr", noiseImage("exr", OIIO::TypeDesc::FLOAT, 0, 100, 70));
+    for (int tile : {16, 32, 64}) {
+        const std::string name = "tiled" + std::to_string(tile) + ".exr";
+        f.write(name, noiseImage("exr", OIIO::TypeDesc::FLOAT, tile, 100, 70));
+        expectRendersExactly(f, name, pixelsOf(f.path("scanline.exr").string()));
+    }
+}
+
+TEST(RobustImageFiles, Tiled16BitTiffRenders) {
+    RobustFolder f;
+    f.write("tiled.tif", noiseImage("tif", OIIO::TypeDesc::UINT16, 32, 100, 70));
+    f.scene(readScene("tiled.tif"));
+    const CliResult r = f.run("render scene.yaml --quiet --tile-size 24", 60);
+    EXPECT_TRUE(succeeded(r));
+    EXPECT_TRUE(f.untouched({"work/out.exr"}));
+}
+
+TEST(RobustImageFiles, MultiPartExrRenders) {
+    RobustFolder f;
+    const std::string path = f.path("parts.exr").string();
+    std::vector<OIIO::ImageSpec> parts(2, OIIO::ImageSpec(16, 16, 3, OIIO::TypeDesc::HALF));
+    parts[0].attribute("oiio:subimagename", "beauty");
+    parts[1].attribute("oiio:subimagename", "spec");
+    auto out = OIIO::ImageOutput::create(path);
+    ASSERT_TRUE(out && out->open(path, 2, parts.data())) << OIIO::geterror();
+    const std::vector<float> px(16 * 16 * 3, 0.25f);
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    ASSERT_TRUE(out->open(path, parts[1], OIIO::ImageOutput::AppendSubimage));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    ASSERT_TRUE(out->close());
+    out.reset();
+    f.scene(readScene("parts.exr"));
+    const CliResult r = f.run("render scene.yaml --quiet", 30);
+    EXPECT_TRUE(succeeded(r));
+    EXPECT_EQ(OIIO::ImageBuf(f.path("out.exr").string()).nchannels(), 6);  // R, G, B, spec.R, spec.G, spec.B
+    EXPECT_TRUE(f.untouched({"work/out.exr"}));
+}
+
+TEST(RobustImageFiles, MipMappedExrRendersItsTopLevel) {
+    RobustFolder f;
+    f.write("flat.exr", noiseImage("exr", OIIO::TypeDesc::FLOAT, 0, 64, 64));
+    OIIO::ImageSpec config;
+    config.tile_width = config.tile_height = 32;
+    ASSERT_TRUE(OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, f.path("flat.exr").string(),
+                                                 f.path("mip.exr").string(), config))
+        << OIIO::geterror();
+    expectRendersExactly(f, "mip.exr", pixelsOf(f.path("flat.exr").string()));
+}
+
+// --- Aperture images ------------------------------------------------------------------------
+
+TEST(RobustImageFiles, ApertureImageFifoIsRefusedWithoutBlocking) {
+    RobustFolder f;
+    ASSERT_EQ(::mkfifo(f.path("iris.png").c_str(), 0644), 0);
+    expectRefusedIn(f, apertureScene("iris.png"), {"node 'blur'", "cannot read aperture image 'iris.png'", "FIFO"});
+}
+
+TEST(RobustImageFiles, TruncatedApertureImageIsOneLine) {
+    const std::string png = noiseImage("png", OIIO::TypeDesc::UINT8);
+    expectRefused("iris.png", png.substr(0, png.size() / 2), apertureScene("iris.png"),
+                  {"node 'blur'", "cannot read aperture image", "PNG read error"});
+}
+
+TEST(RobustImageFiles, OversizedApertureImageIsOneLine) {
+    expectRefused("iris.png", pngClaiming(noiseImage("png", OIIO::TypeDesc::UINT8), 60000, 60000),
+                  apertureScene("iris.png"), {"node 'blur'", "60000 x 60000 pixels"});
+}
+
+TEST(RobustImageFiles, DeviceAsApertureImage) {
+    RobustFolder f;
+    expectRefusedIn(f, apertureScene("/dev/urandom"),
+                    {"node 'blur'", "cannot read aperture image '/dev/urandom'", "character device"});
+}
+
+TEST(RobustImageFiles, TiledApertureImageRenders) {
+    RobustFolder f;
+    OIIO::ImageSpec spec(48, 48, 1, OIIO::TypeDesc::HALF);
+    spec.tile_width = spec.tile_height = 16;
+    OIIO::ImageBuf disc(spec);
+    const float white[] = {1.f};
+    OIIO::ImageBufAlgo::render_box(disc, 8, 8, 39, 39, white, true);
+    ASSERT_TRUE(disc.write(f.path("iris.exr").string())) << disc.geterror();
+    f.scene(apertureScene("iris.exr"));
+    const CliResult r = f.run("render scene.yaml --quiet", 60);
+    EXPECT_TRUE(succeeded(r));
+    EXPECT_TRUE(f.untouched({"work/out.exr"}));
+}
+
+}  // namespace

@@ -26,7 +26,7 @@ SourceLocation locate(const std::string& file, const YAML::Mark& mark) {
 // Limits that keep hostile text from exhausting memory or the stack. No scene comes near them:
 // a shot's scene is kilobytes, a few levels deep.
 constexpr std::uintmax_t kMaxSceneBytes = 16u << 20;
-constexpr size_t kMaxValues = 2'000'000;
+constexpr size_t kMaxValues = 1'000'000;
 constexpr int kMaxNesting = 100;
 
 // Builds Values straight from the parser's events rather than from YAML::Load's tree: so that an

@@ -152,7 +152,7 @@ std::string aliasBomb() {
 
 TEST(SceneLoader, AliasBombIsRefusedBeforeItExpands) {
     EXPECT_THAT(loadError(scene("  - {id: a, type: Checkerboard, size: " + aliasBomb() + "}\n")),
-                HasSubstr("expands to more than 2000000 values"));
+                HasSubstr("expands to more than 1000000 values"));
     try {
         filmcomp::parseScene(scene("  - {id: a, type: Checkerboard}\n"), "test.yaml", "",
                              {filmcomp::parseOverride("a.size=" + aliasBomb())});

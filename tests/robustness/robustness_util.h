@@ -23,10 +23,12 @@
 #include <filesystem>
 #include <initializer_list>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <stdlib.h>
+#include <unistd.h>
 
 // True in AddressSanitizer builds (the test binary is built with the CLI's flags): such builds
 // need terabytes of virtual address space, so `ulimit -v` cases cannot run there.
@@ -149,6 +151,20 @@ inline ::testing::AssertionResult untouched(const std::vector<std::string>& dama
     auto failure = ::testing::AssertionFailure() << "the folder was damaged:";
     for (const std::string& d : real) failure << "\n  " << d;
     return failure;
+}
+
+// A shell prefix that runs the CLI without root's privilege, for the cases where permission bits
+// must stop it: "" when the tests do not run as root, else setpriv as nobody. nullopt when nobody
+// cannot run this build (no setpriv, or the checkout sits in a folder other users cannot enter,
+// such as a private mktemp folder): those cases then cannot be run and say so.
+inline std::optional<std::string> unprivilegedPrefix() {
+    if (::geteuid() != 0) return std::string();
+    const std::string prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups env";
+    const std::string config = std::string(FILMCOMP_SOURCE_DIR) + "/nodes/ocio/config.ocio";
+    const std::string probe = prefix + " sh -c " + shellQuote("test -x " + shellQuote(FILMCOMP_CLI) + " && test -r " +
+                                                              shellQuote(config)) + " >/dev/null 2>&1";
+    if (std::system(probe.c_str()) != 0) return std::nullopt;
+    return prefix;
 }
 
 // Whether `text` is valid JSON (for --stats files), by Python's parser with NaN and Infinity

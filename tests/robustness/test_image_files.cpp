@@ -264,13 +264,9 @@ TEST(RobustImageFiles, FileWithoutReadPermission) {
     ASSERT_EQ(::chmod(f.path("secret.exr").c_str(), 0), 0);
     f.scene(readScene("secret.exr"));
     // Permissions do not stop root: then the CLI runs as nobody (the folder is world-readable).
-    std::string prefix;
-    if (::geteuid() == 0) {
-        if (::system("setpriv --reuid=65534 --regid=65534 --clear-groups true >/dev/null 2>&1") != 0)
-            GTEST_SKIP() << "running as root without setpriv to drop the privilege";
-        prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups env";
-    }
-    const CliResult r = f.run("render scene.yaml", 30, prefix);
+    const std::optional<std::string> prefix = unprivilegedPrefix();
+    if (!prefix) GTEST_SKIP() << "root, and user nobody cannot run this build (setpriv, folder permissions)";
+    const CliResult r = f.run("render scene.yaml", 30, *prefix);
     EXPECT_TRUE(cleanFailure(r, {"cannot read 'secret.exr'", "permission denied"}));
     EXPECT_TRUE(f.untouched());
 }

@@ -257,9 +257,6 @@ TEST(OutputSafety, OutputNameOfNameMaxBytesReplacesThePreviousOne) {
     EXPECT_NE(readBytes(f.path(name)), "an older render");
 }
 
-// As root, permission bits do not stop anything: the render then runs as nobody.
-std::string unprivileged() { return ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups env" : ""; }
-
 // A render writing `file` fails with one clean line naming it and containing `why`, and
 // touches nothing.
 void expectWriteFailsCleanly(RobustFolder& f, const std::string& file, const std::string& why,
@@ -277,7 +274,9 @@ TEST(OutputSafety, WriteIntoAReadOnlyFolderFailsCleanly) {
     const fs::perms readOnly = fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
                                fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec;
     fs::permissions(f.path("renders"), readOnly);
-    expectWriteFailsCleanly(f, "renders/out.exr", "Permission denied", unprivileged());
+    const std::optional<std::string> prefix = unprivilegedPrefix();
+    if (!prefix) GTEST_SKIP() << "root, and user nobody cannot run this build (setpriv, folder permissions)";
+    expectWriteFailsCleanly(f, "renders/out.exr", "Permission denied", *prefix);
     fs::permissions(f.path("renders"), fs::perms::owner_all);
 }
 

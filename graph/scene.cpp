@@ -368,16 +368,15 @@ Scene loadScene(const std::string& path, const std::vector<ParamOverride>& overr
     if (std::filesystem::is_directory(status)) throw Error("'" + path + "' is a directory, not a scene file");
     if (!std::filesystem::is_regular_file(status))
         throw Error("'" + path + "' is not a regular file, so not a scene file");
-    if (std::filesystem::file_size(path, ec) > kMaxSceneBytes)
-        throw Error("scene file '" + path + "' is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
+    const Error tooLarge("scene file '" + path + "' is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
+    if (std::filesystem::file_size(path, ec) > kMaxSceneBytes) throw tooLarge;
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("cannot open scene file '" + path + "': " + std::strerror(errno));
     // Read at most one byte past the limit: the file may have grown since it was measured.
     std::string text(size_t(kMaxSceneBytes) + 1, '\0');
     in.read(text.data(), std::streamsize(text.size()));
     text.resize(size_t(in.gcount()));
-    if (text.size() > kMaxSceneBytes)
-        throw Error("scene file '" + path + "' is larger than " + std::to_string(kMaxSceneBytes >> 20) + " MiB");
+    if (text.size() > kMaxSceneBytes) throw tooLarge;
     const std::string baseDir = std::filesystem::path(path).parent_path().string();
     return parseScene(text, path, baseDir, overrides);
 }

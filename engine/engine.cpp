@@ -225,11 +225,8 @@ struct Engine::Impl {
             size_t last = first;
             while (last < checkpoints.size() && depth[size_t(checkpoints[last].node)] == depth[size_t(checkpoints[first].node)])
                 ++last;
-            tbb::parallel_for(first, last, [&](size_t i) {
-                const TileRef& t = checkpoints[i];
-                std::shared_ptr<CacheEntry> e = cache.entry(key(t.node, t.tx, t.ty));
-                tbb::collaborative_call_once(e->once, [&] { e->tile = compute(t.node, t.tx, t.ty); });
-            });
+            // Not released: the pin is the consumers' use, counted by the demand pass.
+            tbb::parallel_for(first, last, [&](size_t i) { fetch(checkpoints[i].node, checkpoints[i].tx, checkpoints[i].ty); });
             first = last;
         }
         checkpoints.clear();

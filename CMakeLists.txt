@@ -47,8 +47,11 @@ list(FILTER FILMCOMP_SOURCES EXCLUDE REGEX "/engine/cli/|/nodes/kernels/")
 add_library(filmcomp STATIC ${FILMCOMP_SOURCES})
 target_include_directories(filmcomp PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(filmcomp PUBLIC filmcomp_kernels TBB::tbb PRIVATE PkgConfig::OIIO PkgConfig::OCIO yaml-cpp)
-target_compile_definitions(filmcomp PRIVATE
-  FILMCOMP_DEFAULT_OCIO_CONFIG="${CMAKE_SOURCE_DIR}/nodes/ocio/config.ocio")
+target_link_libraries(filmcomp PRIVATE ${CMAKE_DL_LIBS})
+# The shipped OCIO config is found at run time beside the program (../share/filmcomp/ocio), so a
+# build tree is laid out as an installed one: programs in bin/, the config in share/.
+configure_file(${CMAKE_SOURCE_DIR}/nodes/ocio/config.ocio
+               ${CMAKE_BINARY_DIR}/share/filmcomp/ocio/config.ocio COPYONLY)
 set(FILMCOMP_LINK_LIBRARY filmcomp)
 
 file(GLOB FILMCOMP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/cli/*.cpp)

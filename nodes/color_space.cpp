@@ -1,48 +1,50 @@
 #include "nodes/color_space.h"
 
-#include "nodes/io_util.h"
+#include "nodes/color_op.h"
 
 #include <memory>
 
 namespace filmcomp::nodes {
 namespace {
 
-class ColorSpaceNode final : public Node {
+class ColorSpaceNode final : public ColorOpNode {
 public:
-    explicit ColorSpaceNode(const NodeDecl& decl)
-        : Node(decl), to_(NodeParams(decl).string("to", "")), transform_(makeTransform(decl)) {}
-
-    ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override {
-        ImageInfo info = *inputs[0];
-        info.metadata["oiio:ColorSpace"] = to_;
-        return info;
-    }
-
-    void compute(TileContext& ctx) const override {
-        const ColorChannels channels = ColorChannels::of(ctx.outputInfo());
-        if (transform_.isIdentity() || channels.color.empty()) {
-            ctx.forwardInput(0);
-            return;
-        }
-        ImageBuffer& out = ctx.output();
-        out.copyFrom(ctx.input(0, ctx.tile()));
-        transform_.apply(out, channels);
-    }
+    explicit ColorSpaceNode(const NodeDecl& decl) : ColorSpaceNode(decl, NodeParams(decl)) {}
 
 private:
-    // Both names are checked before the processor is built so the error points at the
-    // parameter that is wrong.
-    static ColorTransform makeTransform(const NodeDecl& decl) {
-        const NodeParams params(decl);
-        const std::string from = params.string("from", "");
-        const std::string to = params.string("to", "");
-        atParam(params, "from", [&] { requireColorSpace(*ocioConfig(), from); });
-        atParam(params, "to", [&] { requireColorSpace(*ocioConfig(), to); });
-        return atParam(params, "from", [&] { return ColorTransform(from, to); });
+    ColorSpaceNode(const NodeDecl& decl, const NodeParams& params)
+        : ColorOpNode(decl),
+          from_(checkedName(params, "from")),
+          to_(checkedName(params, "to")),
+          fromWhere_(params.where("from")),
+          toWhere_(params.where("to")) {}
+
+    ColorTransform makeTransform(const ImageInfo& input) const override {
+        try {
+            return ColorTransform(source(input), to_);
+        } catch (const Error& e) {
+            if (!from_.empty()) throw Error(e.message(), fromWhere_, id());
+            throw Error(e.message() + "; it is the colour space the input carries: say what its values are with from:", toWhere_, id());
+        }
     }
 
+    std::string resultColorSpace(const ImageInfo& /*input*/) const override { return to_; }
+
+    // The config's spelling of the colour space parameter `name`, checked before any input is
+    // known so the error points at the parameter that is wrong; empty when not given.
+    static std::string checkedName(const NodeParams& params, const std::string& name) {
+        const std::string text = params.string(name, "");
+        if (text.empty()) return text;
+        return atParam(params, name, [&] { return requireColorSpace(*ocioConfig(), text); });
+    }
+
+    // `from:` when given: it overrides the input's tag, which is how data values (a raw image)
+    // are declared to be colour.
+    std::string source(const ImageInfo& input) const { return from_.empty() ? colorSpaceOf(input, *ocioConfig()) : from_; }
+
+    std::string from_;  // empty: the input's own colour space
     std::string to_;
-    ColorTransform transform_;
+    SourceLocation fromWhere_, toWhere_;
 };
 
 }  // namespace
@@ -50,12 +52,14 @@ private:
 NodeType colorSpaceNodeType() {
     NodeType type;
     type.name = "ColorSpace";
-    type.doc = "Converts R, G, B (or a lone grey channel) between two OpenColorIO colour spaces; "
-               "alpha and other channels pass unchanged. The config is $OCIO, else filmcomp's "
-               "own (linear, sRGB, Rec.709, ACEScg, raw).";
+    type.doc = "Converts R, G, B (or a lone grey channel) between two OpenColorIO colour spaces and "
+               "tags the result with the new one; alpha and other channels pass unchanged. The config "
+               "is $OCIO, else filmcomp's own (linear, sRGB, Rec.709, ACEScg, ACES2065-1, raw). An "
+               "image tagged as data (raw) is converted only when `from:` says what its values are.";
     type.params = {
         {"in", ParamKind::Input, "", "the image to convert", true, {}},
-        {"from", ParamKind::String, "", "colour space the input is in, e.g. linear", true, {}},
+        {"from", ParamKind::String, "", "colour space the input is in; default: the one it carries "
+                                        "(oiio:ColorSpace, set by Read and every colour node)", false, {}},
         {"to", ParamKind::String, "", "colour space to convert to, e.g. ACEScg", true, {}},
     };
     type.create = [](const NodeDecl& decl) { return std::make_unique<ColorSpaceNode>(decl); };

@@ -35,6 +35,8 @@ public:
     const OIIO::ImageSpec& spec() const { return parts_.front().spec; }
     const std::vector<std::string>& channels() const { return channels_; }
     const std::vector<std::string>& skipped() const { return skipped_; }
+    // OIIO's name of the file format, e.g. "openexr", "png".
+    std::string formatName() const { return in_->format_name(); }
     // Rows can be read in any order without decoding the file from its top (EXR, TIFF).
     bool rowsReadInAnyOrder() const;
 

@@ -5,44 +5,6 @@
 
 namespace filmcomp::nodes {
 
-OCIO::ConstConfigRcPtr loadOcioConfig(const char* ocioEnv) {
-    const bool fromEnv = ocioEnv != nullptr && *ocioEnv != '\0';
-    const std::string path = fromEnv ? ocioEnv : FILMCOMP_DEFAULT_OCIO_CONFIG;
-    try {
-        OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromFile(path.c_str());
-        config->validate();
-        return config;
-    } catch (const OCIO::Exception& e) {
-        throw Error("cannot load the OpenColorIO config '" + path + "'" +
-                    (fromEnv ? " named by $OCIO" : "") + ": " + e.what());
-    }
-}
-
-const OCIO::ConstConfigRcPtr& ocioConfig() {
-    // A function-local static is initialised once even when threads race to it; if loading
-    // throws, the next call tries again and reports the same error.
-    static const OCIO::ConstConfigRcPtr config = loadOcioConfig(std::getenv("OCIO"));
-    return config;
-}
-
-std::string workingColorSpace(const OCIO::Config& config) {
-    OCIO::ConstColorSpaceRcPtr space = config.getColorSpace(OCIO::ROLE_SCENE_LINEAR);
-    if (!space) throw Error("the OpenColorIO config has no scene_linear role (the working space)");
-    return space->getName();
-}
-
-std::string autoColorSpace(const OCIO::Config& config, bool floatPixels) {
-    return floatPixels ? workingColorSpace(config) : "sRGB";
-}
-
-void requireColorSpace(const OCIO::Config& config, const std::string& name) {
-    if (config.getColorSpace(name.c_str())) return;
-    std::string known;
-    for (int i = 0; i < config.getNumColorSpaces(); ++i)
-        known += (i ? ", " : "") + std::string(config.getColorSpaceNameByIndex(i));
-    throw Error("unknown colour space '" + name + "' (known: " + known + ")");
-}
-
 ColorChannels ColorChannels::of(const ImageInfo& info) {
     ColorChannels channels;
     channels.alpha = info.channelIndex("A");
@@ -65,12 +27,37 @@ ColorChannels ColorChannels::of(const ImageInfo& info) {
 
 ColorTransform::ColorTransform(const std::string& from, const std::string& to,
                                const OCIO::ConstConfigRcPtr& config) {
-    requireColorSpace(*config, from);
-    requireColorSpace(*config, to);
+    const std::string source = requireColorSpace(*config, from);
+    const std::string target = requireColorSpace(*config, to);
+    if (source != target && isDataColorSpace(*config, source) && !isDataColorSpace(*config, target))
+        throw Error("'" + source + "' is a data colour space (non-colour values), which is never converted to '" +
+                    target + "'");
+    OCIO::ColorSpaceTransformRcPtr transform = OCIO::ColorSpaceTransform::Create();
+    transform->setSrc(source.c_str());
+    transform->setDst(target.c_str());
+    build(config, transform, "cannot convert colour space '" + source + "' to '" + target + "'");
+}
+
+ColorTransform::ColorTransform(const std::string& from, const DisplayView& displayView,
+                               const OCIO::ConstConfigRcPtr& config) {
+    const std::string source = requireColorSpace(*config, from);
+    const DisplayView resolved = resolveDisplayView(*config, displayView);
+    if (isDataColorSpace(*config, source))
+        throw Error("'" + source + "' is a data colour space (non-colour values), which no display shows as colour");
+    OCIO::DisplayViewTransformRcPtr transform = OCIO::DisplayViewTransform::Create();
+    transform->setSrc(source.c_str());
+    transform->setDisplay(resolved.display.c_str());
+    transform->setView(resolved.view.c_str());
+    build(config, transform,
+          "cannot show colour space '" + source + "' on display '" + resolved.display + "', view '" + resolved.view + "'");
+}
+
+void ColorTransform::build(const OCIO::ConstConfigRcPtr& config, const OCIO::ConstTransformRcPtr& transform,
+                           const std::string& what) {
     try {
-        cpu_ = config->getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
+        cpu_ = config->getProcessor(transform)->getDefaultCPUProcessor();
     } catch (const OCIO::Exception& e) {
-        throw Error("cannot convert colour space '" + from + "' to '" + to + "': " + e.what());
+        throw Error(what + ": " + e.what());
     }
 }
 

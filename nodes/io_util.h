@@ -2,38 +2,16 @@
 // Colour management shared by Read, Write and ColorSpace: the OpenColorIO config, the colour
 // spaces files are assumed to be in, and colour conversions applied to the colour channels of an
 // image while every other channel (alpha, depth, ...) passes untouched.
+#include "nodes/color_management.h"
+
 #include <filmcomp/error.h>
 #include <filmcomp/image.h>
 #include <filmcomp/node.h>
-
-#include <OpenColorIO/OpenColorIO.h>
 
 #include <string>
 #include <vector>
 
 namespace filmcomp::nodes {
-
-namespace OCIO = OCIO_NAMESPACE;
-
-// The config named by `ocioEnv` (the value of $OCIO) when it is set and not empty, else the one
-// shipped in nodes/ocio/config.ocio. Loads and validates it on every call; throws Error saying
-// which file failed and why.
-OCIO::ConstConfigRcPtr loadOcioConfig(const char* ocioEnv);
-
-// The config of this process: loadOcioConfig($OCIO), loaded once on first use (thread-safe), so
-// changing $OCIO afterwards has no effect.
-const OCIO::ConstConfigRcPtr& ocioConfig();
-
-// Name of the working space every image in a graph is in: the config's scene_linear role.
-std::string workingColorSpace(const OCIO::Config& config);
-
-// The colour space `colorspace: auto` stands for: scene-linear light for float (half, float)
-// pixels, sRGB for integer (8/16-bit) pixels, which are display-encoded by convention.
-std::string autoColorSpace(const OCIO::Config& config, bool floatPixels);
-
-// Throws Error naming `name` and every colour space of `config` when `name` is not one of them
-// (roles and aliases count, case does not).
-void requireColorSpace(const OCIO::Config& config, const std::string& name);
 
 // Which channels hold colour: R, G, B (ImageInfo::rgb()), or the single grey channel of an image
 // with fewer than three channels (never Z or film.*, which are data); empty when there is none.
@@ -49,8 +27,13 @@ struct ColorChannels {
 // and then applied to any number of buffers, from any number of threads at once.
 class ColorTransform {
 public:
-    // Throws Error for unknown colour spaces (see requireColorSpace) or failed processors.
+    // Throws Error for unknown colour spaces (see requireColorSpace), failed processors, and
+    // for converting a data space (isDataColorSpace) to a colour one: data values have no colour
+    // to convert, so the caller must say what space they are really in.
     ColorTransform(const std::string& from, const std::string& to,
+                   const OCIO::ConstConfigRcPtr& config = ocioConfig());
+    // The display transform of `view` on `display` (resolveDisplayView), from colour space `from`.
+    ColorTransform(const std::string& from, const DisplayView& displayView,
                    const OCIO::ConstConfigRcPtr& config = ocioConfig());
 
     bool isIdentity() const { return cpu_->isNoOp(); }
@@ -58,6 +41,8 @@ public:
     void apply(ImageBuffer& pixels, const ColorChannels& channels) const;
 
 private:
+    void build(const OCIO::ConstConfigRcPtr& config, const OCIO::ConstTransformRcPtr& transform,
+               const std::string& what);
     OCIO::ConstCPUProcessorRcPtr cpu_;
 };
 

@@ -1,6 +1,9 @@
 #include "nodes/merge.h"
 
+#include "nodes/io_util.h"
+
 #include <algorithm>
+#include <optional>
 
 namespace filmcomp::nodes {
 
@@ -23,14 +26,27 @@ public:
         for (const std::string& c : in[1]->channels)
             if (!in[0]->hasChannel(c)) out.channels.push_back(c);
         out.dataWindow = unite(in[0]->dataWindow, in[1]->dataWindow);
+        const ColorSpaces spaces = colorSpaces(*in[0], *in[1]);
+        if (spaces.a != spaces.b && (isDataColorSpace(*ocioConfig(), spaces.a) || isDataColorSpace(*ocioConfig(), spaces.b)))
+            fail("A is in colour space '" + spaces.a + "' and B in '" + spaces.b +
+                 "', and data is not merged with colour; convert one with a ColorSpace node");
+        out.metadata[kColorSpaceKey] = spaces.a;
         return out;
+    }
+
+    // B is brought into A's colour space, as a comp brings every plate into one working space.
+    void prepare(PrepareContext& ctx) override {
+        const ColorSpaces spaces = colorSpaces(ctx.inputInfo(0), ctx.inputInfo(1));
+        bToA_.reset();
+        if (spaces.a != spaces.b) bToA_.emplace(spaces.b, spaces.a);
     }
 
     void compute(TileContext& ctx) const override {
         const ImageInfo& infoA = ctx.inputInfo(0);
         const ImageInfo& infoB = ctx.inputInfo(1);
         const ImageBuffer a = ctx.input(0, ctx.tile());
-        const ImageBuffer b = ctx.input(1, ctx.tile());
+        ImageBuffer b = ctx.input(1, ctx.tile());
+        if (bToA_) bToA_->apply(b, ColorChannels::of(infoB));
         ImageBuffer& out = ctx.output();
         const auto& channels = ctx.outputInfo().channels;
         std::vector<int> fromA, fromB;
@@ -60,7 +76,16 @@ public:
     }
 
 private:
+    struct ColorSpaces {
+        std::string a, b;
+    };
+    static ColorSpaces colorSpaces(const ImageInfo& a, const ImageInfo& b) {
+        const OCIO::Config& config = *ocioConfig();
+        return {requireColorSpace(config, colorSpaceOf(a, config)), requireColorSpace(config, colorSpaceOf(b, config))};
+    }
+
     MergeOp op_ = MergeOp::Over;
+    std::optional<ColorTransform> bToA_;  // per render, set by prepare(); empty when A and B share a space
 };
 
 }  // namespace
@@ -68,7 +93,10 @@ private:
 NodeType mergeNodeType() {
     return {"Merge",
             "Combines A (in) with B (b). over: A + B * (1 - A.alpha); plus: A + B; multiply: A * B. "
-            "The result has B's frame, A's channels then B's others, and the union of data windows.",
+            "The result has B's frame, A's channels then B's others, and the union of data windows. "
+            "B in another colour space than A is converted to A's, and the result is in A's; merging "
+            "data (raw) with colour is an error. A channel one input lacks is 0 there (B without "
+            "alpha is transparent, as in Nuke).",
             {{"in", ParamKind::Input, "", "A: the foreground", true},
              {"b", ParamKind::Input, "", "B: the background", true},
              {"operation", ParamKind::Enum, "over", "over | plus | multiply", false, {"over", "plus", "multiply"}}},

@@ -14,31 +14,18 @@
 namespace filmcomp::nodes {
 namespace {
 
+// The colour space the file holds (the image itself is in kColorSpaceKey's).
+constexpr const char* kFileColorSpaceKey = "read.colorspace";
+constexpr const char* kReasonKey = "read.colorspaceReason";  // why: the file's tag, a role...
+
 Box2i dataWindowOf(const OIIO::ImageSpec& spec) {
     return Box2i(spec.x, spec.y, spec.x + spec.width, spec.y + spec.height);
-}
-
-bool hasFloatPixels(const OIIO::ImageSpec& spec) {
-    auto isFloat = [](OIIO::TypeDesc t) { return t.is_floating_point(); };
-    if (isFloat(spec.format)) return true;
-    for (OIIO::TypeDesc t : spec.channelformats)
-        if (isFloat(t)) return true;
-    return false;
 }
 
 class ReadNode final : public Node {
 public:
     explicit ReadNode(const NodeDecl& decl)
-        : Node(decl),
-          path_(NodeParams(decl).path("file")),
-          colorSpace_(NodeParams(decl).string("colorspace", "auto")) {
-        // Only the name is checked here: under "auto" the colour space depends on the file,
-        // which need not exist before the render.
-        if (colorSpace_ != "auto") {
-            const NodeParams params(decl);
-            atParam(params, "colorspace", [&] { requireColorSpace(*ocioConfig(), colorSpace_); });
-        }
-    }
+        : Node(decl), path_(NodeParams(decl).path("file")), colorSpace_(colorSpaceParam(NodeParams(decl))) {}
 
     std::vector<std::string> inputSlots() const override { return {}; }
     std::vector<std::string> filesRead() const override { return {path_}; }
@@ -56,23 +43,28 @@ public:
     void prepare(PrepareContext& ctx) override {
         std::lock_guard<std::mutex> lock(mutex_);
         bands_.clear();
-        toWorking_.reset();
+        toGraph_.reset();
         const ImageFile file(path_);
         const ImageInfo now = describe(file);
         const ImageInfo& promised = ctx.outputInfo();
         if (now.dataWindow != promised.dataWindow || now.channels != promised.channels) fail(changedOnDisk());
         for (const std::string& skipped : file.skipped()) ctx.note(skipped);
+        // What `auto` decided is the first thing to check when colours look wrong.
+        const std::string& fileSpace = promised.metadata.at(kFileColorSpaceKey);
+        const std::string& imageSpace = promised.metadata.at(kColorSpaceKey);
+        ctx.note("colour space '" + fileSpace + "' (" + promised.metadata.at(kReasonKey) + ")" +
+                 (fileSpace == imageSpace ? ", kept" : ", converted to '" + imageSpace + "'"));
         window_ = now.dataWindow;
         channels_ = now.channels;
         colorChannels_ = ColorChannels::of(now);
         // Formats read front to back (PNG, JPEG...) would be decoded again from the top for every
         // band asked for out of order: they are decoded whole, as one band.
         wholeFile_ = !file.rowsReadInAnyOrder();
-        toWorking_.emplace(sourceColorSpace(file.spec()), workingColorSpace(*ocioConfig()));
+        toGraph_.emplace(promised.metadata.at(kFileColorSpaceKey), colorSpaceOf(promised, *ocioConfig()));
     }
 
     void compute(TileContext& ctx) const override {
-        if (!toWorking_) fail("tile requested before prepare()");
+        if (!toGraph_) fail("tile requested before prepare()");
         const Box2i& tile = ctx.tile();
         const Box2i rows = wholeFile_ ? window_ : Box2i{window_.x0, tile.y0, window_.x1, tile.y1};
         std::shared_ptr<Band> band;
@@ -105,14 +97,23 @@ public:
 private:
     std::string changedOnDisk() const { return "'" + path_ + "' changed on disk during the render"; }
 
-    // The colour space the file's pixels are in; checked to exist, since under "auto" it is
-    // known only now and $OCIO may name a config without it.
-    std::string sourceColorSpace(const OIIO::ImageSpec& spec) const {
-        const OCIO::Config& config = *ocioConfig();
-        std::string name =
-            colorSpace_ == "auto" ? autoColorSpace(config, hasFloatPixels(spec)) : colorSpace_;
-        requireColorSpace(config, name);
-        return name;
+    // Only the name is checked here: under "auto" the colour space depends on the file, which
+    // need not exist before the render.
+    static std::string colorSpaceParam(const NodeParams& params) {
+        const std::string name = params.string("colorspace", "auto");
+        if (name == "auto") return name;
+        return atParam(params, "colorspace", [&] { return requireColorSpace(*ocioConfig(), name); });
+    }
+
+    // The colour space the file's pixels are in, and why; known only now under "auto", and
+    // errors (a config without the roles auto needs) are the file's.
+    FileColorSpace sourceColorSpace(const ImageFile& file) const {
+        if (colorSpace_ != "auto") return {colorSpace_, "colorspace: " + colorSpace_};
+        try {
+            return fileColorSpace(*ocioConfig(), file.spec(), path_, file.formatName());
+        } catch (const Error& e) {
+            file.fail("its colour space: " + e.message());
+        }
     }
 
     ImageInfo describe(const ImageFile& file) const {
@@ -122,12 +123,10 @@ private:
         info.format = Box2i(spec.full_x, spec.full_y, spec.full_x + spec.full_width,
                             spec.full_y + spec.full_height);
         info.channels = file.channels();
-        const std::string source = sourceColorSpace(spec);
-        // Data (non-colour) files are never converted, so they keep their colour space.
-        const OCIO::Config& config = *ocioConfig();
-        info.metadata["oiio:ColorSpace"] =
-            config.getColorSpace(source.c_str())->isData() ? source : workingColorSpace(config);
-        info.metadata["read.colorspace"] = source;
+        const FileColorSpace source = sourceColorSpace(file);
+        info.metadata[kColorSpaceKey] = graphColorSpace(*ocioConfig(), source.name);
+        info.metadata[kFileColorSpaceKey] = source.name;
+        info.metadata[kReasonKey] = source.reason;
         info.metadata["read.pixelType"] = spec.format.c_str();
         return info;
     }
@@ -149,7 +148,7 @@ private:
         file.readRows(rows.y0, rows.y1, pixels.data());
         // Colour is decoded before alpha is associated: unassociated colour is what the file's
         // transfer curve was applied to.
-        toWorking_->apply(pixels, colorChannels_);
+        toGraph_->apply(pixels, colorChannels_);
         if (file.spec().get_int_attribute("oiio:UnassociatedAlpha") != 0) premultiply(pixels, colorChannels_);
         return pixels;
     }
@@ -164,12 +163,12 @@ private:
     };
 
     std::string path_;
-    std::string colorSpace_;  // "auto" or an OCIO colour space name
+    std::string colorSpace_;  // "auto" or the config's name of a colour space
     // Per render, set by prepare() (which the engine runs before any tile of this node).
     Box2i window_;
     std::vector<std::string> channels_;
     ColorChannels colorChannels_;
-    std::optional<ColorTransform> toWorking_;  // set last: the node is prepared
+    std::optional<ColorTransform> toGraph_;  // file -> image colour space; set last: the node is prepared
     bool wholeFile_ = false;
     mutable std::mutex mutex_;  // guards bands_
     mutable std::map<int, std::shared_ptr<Band>> bands_;  // by first row
@@ -180,21 +179,27 @@ private:
 NodeType readNodeType() {
     NodeType type;
     type.name = "Read";
-    type.doc = "Reads an image file with OpenImageIO (EXR with any channels, TIFF, PNG, JPEG, ...) "
-               "into float pixels in the working colour space (OCIO scene_linear). Channel names, "
+    type.doc = "Reads an image file with OpenImageIO (EXR with any channels, TIFF, PNG, JPEG, DPX, HDR, ...) "
+               "into float pixels. Channel names, "
                "data window and display window come from the file; OIIO lists R, G, B, A first. "
                "Scanline and tiled files read alike; a MIP-mapped file gives its full-resolution "
                "level. A multi-part EXR gives part 0 and then the channels of every part with the "
                "same data window, a name already taken becoming '<part name>.<channel>'; other "
                "parts are left out (said by render -v). Only regular files are read (symbolic "
-               "links to them too). Colour conversion touches R, G, B only; unassociated alpha "
-               "(PNG) is premultiplied.";
+               "links to them too). The image keeps the file's colour space when it is linear light "
+               "or data (an ACEScg EXR stays ACEScg, and says so in oiio:ColorSpace); any other "
+               "encoding (sRGB, Rec.709, log) is decoded to the working space (role scene_linear). "
+               "Colour conversion touches R, G, B (or one grey channel) only; unassociated alpha (PNG) "
+               "is premultiplied after decoding.";
     type.params = {
         {"file", ParamKind::String, "", "the image file; relative paths start at the scene file",
          true, {}},
         {"colorspace", ParamKind::String, "auto",
-         "colour space of the file: auto = linear for float/half files (EXR, HDR, float TIFF), "
-         "sRGB for integer files (PNG, JPEG, 8/16-bit TIFF); or any OCIO colour space name",
+         "colour space of the file, or auto: the name the file stores (filmcomp's EXR colorSpace "
+         "attribute, a PNG's oiio:ColorSpace text) when the config knows it; else the file's generic "
+         "tag (linear = role scene_linear, sRGB = the display-referred role); else a file rule of the "
+         "config; else role scene_linear for float pixels and, for 8/16-bit files, the first of the "
+         "roles matte_paint, texture_paint, color_picking that is not linear",
          false, {}},
     };
     type.create = [](const NodeDecl& decl) { return std::make_unique<ReadNode>(decl); };

@@ -10,6 +10,7 @@
 #include "nodes/grade.h"
 #include "nodes/merge.h"
 #include "nodes/motion_blur.h"
+#include "nodes/ocio_display.h"
 #include "nodes/read.h"
 #include "nodes/shuffle.h"
 #include "nodes/to_film_space.h"
@@ -25,6 +26,7 @@ NodeRegistry& NodeRegistry::builtin() {
         r.add(nodes::readNodeType());
         r.add(nodes::writeNodeType());
         r.add(nodes::colorSpaceNodeType());
+        r.add(nodes::ocioDisplayNodeType());
         r.add(nodes::constantNodeType());
         r.add(nodes::checkerboardNodeType());
         r.add(nodes::gradeNodeType());

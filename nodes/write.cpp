@@ -8,11 +8,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <ctime>
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace filmcomp::nodes {
@@ -20,15 +22,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-enum class Bits { U8, U16, Half, Float };
+enum class Bits { U8, U10, U12, U16, Half, Float };
 
-const std::vector<std::string> kBitsChoices = {"auto", "8", "16", "half", "float"};
+const std::vector<std::string> kBitsChoices = {"auto", "8", "10", "12", "16", "half", "float"};
 const std::vector<std::string> kExrCompressions = {"none", "zip",   "zips", "piz",
                                                    "rle",  "pxr24", "b44",  "dwaa"};
 
 std::string bitsName(Bits bits) {
     switch (bits) {
         case Bits::U8: return "8";
+        case Bits::U10: return "10";
+        case Bits::U12: return "12";
         case Bits::U16: return "16";
         case Bits::Half: return "half";
         case Bits::Float: break;
@@ -38,16 +42,23 @@ std::string bitsName(Bits bits) {
 
 // `text` is one of kBitsChoices other than "auto" (the graph checked it).
 Bits parseBits(const std::string& text) {
-    for (Bits bits : {Bits::U8, Bits::U16, Bits::Half})
+    for (Bits bits : {Bits::U8, Bits::U10, Bits::U12, Bits::U16, Bits::Half})
         if (bitsName(bits) == text) return bits;
     return Bits::Float;
 }
 
 bool isFloat(Bits bits) { return bits == Bits::Half || bits == Bits::Float; }
 
+// How many bits an integer code has (8 ... 16); only for integer Bits.
+int codeBits(Bits bits) { return std::stoi(bitsName(bits)); }
+
+// What OIIO is handed: 10- and 12-bit codes travel in 16-bit values (oiio:BitsPerSample says
+// how many bits the file keeps).
 OIIO::TypeDesc pixelType(Bits bits) {
     switch (bits) {
         case Bits::U8: return OIIO::TypeDesc::UINT8;
+        case Bits::U10:
+        case Bits::U12:
         case Bits::U16: return OIIO::TypeDesc::UINT16;
         case Bits::Half: return OIIO::TypeDesc::HALF;
         case Bits::Float: break;
@@ -55,30 +66,62 @@ OIIO::TypeDesc pixelType(Bits bits) {
     return OIIO::TypeDesc::FLOAT;
 }
 
+// Channels a format that knows colour and alpha only by position can hold: R, G, B or one grey
+// channel, with or without alpha.
+struct ColorLayout {
+    bool grey;
+    bool alpha;
+
+    bool operator==(const ColorLayout& other) const { return grey == other.grey && alpha == other.alpha; }
+    // The names the channels read back with.
+    std::vector<std::string> names() const {
+        std::vector<std::string> channels = grey ? std::vector<std::string>{"Y"} : std::vector<std::string>{"R", "G", "B"};
+        if (alpha) channels.push_back("A");
+        return channels;
+    }
+};
+
+const ColorLayout kRgb{false, false}, kRgba{false, true}, kGrey{true, false}, kGreyAlpha{true, true};
+
+// "RGB, RGBA, Y (Y = one grey channel)"
+std::string describeLayouts(const std::vector<ColorLayout>& layouts) {
+    std::string text;
+    bool grey = false;
+    for (const ColorLayout& layout : layouts) {
+        std::string one;
+        for (const std::string& name : layout.names()) one += name;
+        text += (text.empty() ? "" : ", ") + one;
+        grey = grey || layout.grey;
+    }
+    return grey ? text + " (Y = one grey channel)" : text;
+}
+
 // What each supported file format can hold, and so what Write does with it.
 struct FileFormat {
-    enum class Kind { Exr, Tiff, Png, Jpeg };
+    enum class Kind { Exr, Tiff, Png, Jpeg, Dpx, Hdr };
     Kind kind;
     std::string name;
     std::vector<std::string> extensions;
-    std::vector<Bits> bits;  // those the format holds; the first is `bits: auto`
-    bool anyChannels;        // else only colour (R, G, B or grey) plus alpha if `alpha`
-    bool alpha;
-    bool unassociatedAlpha;  // the file stores colour not multiplied by alpha
-    bool dataWindow;         // else the file holds the display window and nothing outside it
-    int maxSide;             // largest width or height; 0 = no limit worth checking
+    std::vector<Bits> bits;            // those the format holds; the first is `bits: auto`
+    std::vector<ColorLayout> layouts;  // the colour channels it holds; empty = any named channels
+    bool unassociatedAlpha;            // the file stores colour not multiplied by alpha
+    bool dataWindow;                   // else the file holds the display window and nothing outside it
+    int maxSide;                       // largest width or height; 0 = no limit worth checking
 };
 
 const std::vector<FileFormat>& fileFormats() {
     using K = FileFormat::Kind;
     static const std::vector<FileFormat> formats = {
-        {K::Exr, "EXR", {".exr"}, {Bits::Float, Bits::Half}, true, true, false, true, 0},
+        {K::Exr, "EXR", {".exr"}, {Bits::Float, Bits::Half}, {}, false, true, 0},
         // OIIO writes half TIFFs as float, so half is not offered.
-        {K::Tiff, "TIFF", {".tif", ".tiff"}, {Bits::U16, Bits::U8, Bits::Float}, true, true, false,
-         false, 0},
-        {K::Png, "PNG", {".png"}, {Bits::U8, Bits::U16}, false, true, true, false, 0},
+        {K::Tiff, "TIFF", {".tif", ".tiff"}, {Bits::U16, Bits::U8, Bits::Float}, {}, false, false, 0},
+        {K::Png, "PNG", {".png"}, {Bits::U8, Bits::U16}, {kRgb, kRgba, kGrey, kGreyAlpha}, true, false, 0},
         // libjpeg exits the process on larger images instead of returning an error.
-        {K::Jpeg, "JPEG", {".jpg", ".jpeg"}, {Bits::U8}, false, false, false, false, 65500},
+        {K::Jpeg, "JPEG", {".jpg", ".jpeg"}, {Bits::U8}, {kRgb, kGrey}, false, false, 65500},
+        // OIIO 2.4's DPX writer aborts the process on two channels, so no grey with alpha.
+        {K::Dpx, "DPX", {".dpx"}, {Bits::U10, Bits::U8, Bits::U12, Bits::U16}, {kRgb, kRgba, kGrey}, false, false, 0},
+        // Radiance RGBE: three channels sharing one exponent, no alpha, no windows.
+        {K::Hdr, "HDR", {".hdr"}, {Bits::Float}, {kRgb}, false, false, 0},
     };
     return formats;
 }
@@ -102,6 +145,23 @@ const FileFormat& formatOf(const fs::path& file) {
                 "' (supported: " + known + ")");
 }
 
+std::string joined(const std::vector<std::string>& names) {
+    std::string text;
+    for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
+    return text;
+}
+
+// What `channels:` asks for: a preset, or channel names.
+struct ChannelRequest {
+    enum class Preset { Rgb, Rgba, All, Named };
+    Preset preset;
+    std::string said;                // how messages quote it: "channels: rgba"
+    std::vector<std::string> names;  // for Named
+};
+
+const std::vector<std::pair<std::string, ChannelRequest::Preset>> kChannelPresets = {
+    {"rgb", ChannelRequest::Preset::Rgb}, {"rgba", ChannelRequest::Preset::Rgba}, {"all", ChannelRequest::Preset::All}};
+
 // The file's pixels: `channels` of `image` over `region`, zero where the image has none.
 ImageBuffer selectPixels(const ImageBuffer& image, const std::vector<int>& channels,
                          const Box2i& region) {
@@ -119,18 +179,33 @@ ImageBuffer selectPixels(const ImageBuffer& image, const std::vector<int>& chann
     return selected;
 }
 
-// Clamps to [0, 1] and rounds to the nearest code value; NaN becomes 0.
+// Clamps to [0, 1] and rounds to the nearest of the 2^bits codes; NaN becomes 0. A code narrower
+// than T is stored as the T value nearest to it (code 100 of 10 bits as 6406 of 16): OIIO's DPX
+// writer keeps the top bits of what it is given, which truncates values between codes but gives
+// back exactly the code of each such value.
 template <typename T>
-std::vector<T> quantise(const ImageBuffer& pixels) {
-    constexpr float top = float(std::numeric_limits<T>::max());
-    std::vector<T> codes(pixels.pixelCount() * size_t(pixels.channels()));
+std::vector<T> quantise(const ImageBuffer& pixels, int bits) {
+    const float top = float((1u << bits) - 1);
+    const double storedPerCode = double(std::numeric_limits<T>::max()) / top;
+    std::vector<T> stored(pixels.pixelCount() * size_t(pixels.channels()));
     const float* v = pixels.data();
-    for (T& code : codes) {
+    for (T& value : stored) {
         const float clamped = *v > 0 ? std::min(*v, 1.0f) : 0.0f;
-        code = T(clamped * top + 0.5f);
+        const float code = std::floor(clamped * top + 0.5f);
+        value = T(std::lround(double(code) * storedPerCode));
         ++v;
     }
-    return codes;
+    return stored;
+}
+
+// RGBE holds neither negative values nor any from 2^127 up, and OIIO's encoder makes garbage of
+// them (a negative channel wraps to a large positive one, an overflow blackens the pixel): they
+// are clamped to what it holds, NaN becoming 0 as in integer files.
+void clampToRgbe(ImageBuffer& pixels) {
+    const float largest = std::ldexp(255.0f / 256.0f, 127);
+    float* v = pixels.data();
+    for (size_t i = 0; i < pixels.pixelCount() * size_t(pixels.channels()); ++i, ++v)
+        *v = *v > 0 ? std::min(*v, largest) : 0.0f;
 }
 
 class WriteNode final : public Node {
@@ -140,17 +215,26 @@ public:
     ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override {
         return *inputs[0];
     }
-    void prepare(PrepareContext& ctx) override { timestamps_ = ctx.settings().fileTimestamps; }
+
+    // Which channels the file takes and what colour space it holds depend on the image, known
+    // from its ImageInfo only: settled here, before any of its pixels is computed, so a scene
+    // that cannot be written fails at once.
+    void prepare(PrepareContext& ctx) override {
+        timestamps_ = ctx.settings().fileTimestamps;
+        plan_.reset();
+        const ImageInfo& info = ctx.outputInfo();
+        plan_.emplace(Plan{fileLayout(info), fileColor(info)});
+    }
     void compute(TileContext& ctx) const override { ctx.forwardInput(0); }
     bool isOutput() const override { return true; }
     std::vector<std::string> filesWritten() const override { return {path_.string()}; }
 
     // TemporaryOutput's errors name the file; the engine adds the node and its scene position.
     void writeOutput(ImageBuffer image, const ImageInfo& info) const override {
-        const FileLayout layout = fileLayout(image, info);
-        const ImageBuffer pixels = filePixels(std::move(image), layout, info);
+        if (!plan_) fail("written before prepare()");
+        const ImageBuffer pixels = filePixels(std::move(image), *plan_);
         TemporaryOutput temporary(path_.string());
-        save(temporary, pixels, fileSpec(layout, info));
+        save(temporary, pixels, fileSpec(*plan_, info));
         temporary.commit();
     }
 
@@ -163,6 +247,17 @@ private:
         std::vector<std::string> names;
     };
 
+    struct FileColor {
+        std::string space;        // the file's, which its header names
+        ColorTransform fromImage;  // the image's colour space to the file's
+    };
+
+    // How this render's file is made, settled in prepare().
+    struct Plan {
+        FileLayout layout;
+        FileColor color;
+    };
+
     WriteNode(const NodeDecl& decl, const NodeParams& params)
         : Node(decl),
           path_(params.path("file")),
@@ -170,13 +265,21 @@ private:
           bits_(bitsParam(params)),
           compression_(params.choice("compression", kExrCompressions, "zip")),
           quality_(params.integer("quality", 95)),
-          colorSpace_(colorSpaceParam(params)) {
+          channels_(channelsParam(params)),
+          channelsWhere_(params.where("channels")),
+          colorSpace_(colorSpaceParam(params)),
+          displayView_(displayViewParam(params)),
+          colorWhere_(params.where(params.has("colorspace") ? "colorspace" : params.has("display") ? "display" : "view")) {
         if (params.has("compression") && format_.kind != FileFormat::Kind::Exr)
             params.fail("compression", "compression applies to EXR files only; " + format_.name +
                                            " files use their format's lossless default");
         if (params.has("quality") && format_.kind != FileFormat::Kind::Jpeg)
             params.fail("quality", "quality applies to JPEG files only");
         if (quality_ < 1 || quality_ > 100) params.fail("quality", "quality must be 1 to 100");
+        if (!colorSpace_.empty() && displayView_)
+            params.fail("colorspace", "colorspace and display/view both choose what the file holds: give a "
+                                      "colour space to convert to, or a display and view (the file then holds "
+                                      "the view's colour space), not both");
     }
 
     Bits bitsParam(const NodeParams& params) const {
@@ -191,59 +294,148 @@ private:
         return bits;
     }
 
+    // As Nuke's Write: float files of the formats that hold any channels are working files and
+    // keep them all; every other file is a picture, so R, G, B (an alpha nobody asked for made
+    // most of examples/chain.yaml's PNG transparent).
+    ChannelRequest channelsParam(const NodeParams& params) const {
+        using Preset = ChannelRequest::Preset;
+        const Value* value = params.find("channels");
+        if (!value || (value->isString() && value->asString() == "auto")) {
+            const bool all = format_.layouts.empty() && isFloat(bits_);
+            // TIFF's default depends on its bits.
+            const std::string depth = format_.layouts.empty() ? bitsName(bits_) + (isFloat(bits_) ? " " : "-bit ") : "";
+            return {all ? Preset::All : Preset::Rgb,
+                    std::string("channels: ") + (all ? "all" : "rgb") + " (the default for " + depth +
+                        format_.name + " files)",
+                    {}};
+        }
+        if (value->isString())
+            for (const auto& [name, preset] : kChannelPresets)
+                if (value->asString() == name) return {preset, "channels: " + name, {}};
+        if (value->isList() && !value->asList().empty()) {
+            ChannelRequest request{Preset::Named, "channels: [", {}};
+            for (const Value& name : value->asList()) {
+                const std::string& text = name.asString();
+                if (std::find(request.names.begin(), request.names.end(), text) != request.names.end())
+                    params.fail("channels", "channel '" + text + "' is listed twice");
+                request.names.push_back(text);
+            }
+            request.said += joined(request.names) + "]";
+            return request;
+        }
+        params.fail("channels", "expected auto, rgb, rgba, all or a list of channel names, got " +
+                                    (value->isString() ? "'" + value->asString() + "'" : value->describe()));
+    }
+
+    // The colour space `colorspace:` names, in the config's spelling; empty for auto, which
+    // depends on the image (prepare()).
     std::string colorSpaceParam(const NodeParams& params) const {
-        return atParam(params, "colorspace", [&] {
-            const OCIO::Config& config = *ocioConfig();
-            std::string name = params.string("colorspace", "auto");
-            if (name == "auto") name = autoColorSpace(config, isFloat(bits_));
-            requireColorSpace(config, name);
-            return name;
+        const std::string name = params.string("colorspace", "auto");
+        if (name == "auto") return "";
+        return atParam(params, "colorspace", [&] { return requireColorSpace(*ocioConfig(), name); });
+    }
+
+    std::optional<DisplayView> displayViewParam(const NodeParams& params) const {
+        if (!params.has("display") && !params.has("view")) return std::nullopt;
+        const OCIO::Config& config = *ocioConfig();
+        // The display alone first, so that a wrong view is reported at `view`.
+        const DisplayView display = atParam(params, "display", [&] {
+            return resolveDisplayView(config, {params.string("display", ""), ""});
+        });
+        return atParam(params, "view", [&] {
+            return resolveDisplayView(config, {display.display, params.string("view", "")});
         });
     }
 
-    FileLayout fileLayout(const ImageBuffer& image, const ImageInfo& info) const {
+    FileLayout fileLayout(const ImageInfo& info) const {
         FileLayout layout;
-        layout.region = format_.dataWindow || info.format.empty() ? image.box() : info.format;
+        layout.region = format_.dataWindow || info.format.empty() ? info.dataWindow : info.format;
         if (layout.region.empty())
-            fail(cannotWrite("the image is empty (data window " + describe(image.box()) + ")"));
+            fail(cannotWrite("the image is empty (data window " + describe(info.dataWindow) + ")"));
         if (format_.maxSide > 0 &&
             std::max(layout.region.width(), layout.region.height()) > format_.maxSide)
             fail(cannotWrite(format_.name + " images are at most " +
                              std::to_string(format_.maxSide) + " pixels wide and high"));
-        if (format_.anyChannels) {
-            for (size_t c = 0; c < info.channels.size(); ++c) layout.sources.push_back(int(c));
-            layout.names = info.channels;
-            return layout;
-        }
-        // PNG and JPEG know colour and alpha only, by position: name them as they will read back.
-        const ColorChannels colour = ColorChannels::of(info);
-        if (colour.color.empty())
-            fail(cannotWrite(format_.name + " needs colour channels (R, G, B or one grey "
-                             "channel) and the image has none"));
-        layout.sources = colour.color;
-        layout.names = colour.color.size() == 3 ? std::vector<std::string>{"R", "G", "B"}
-                                                : std::vector<std::string>{"Y"};
-        if (format_.alpha && colour.alpha >= 0) {
-            layout.sources.push_back(colour.alpha);
-            layout.names.push_back("A");
+        layout.sources = requestedChannels(info);
+        if (format_.layouts.empty()) {
+            for (int c : layout.sources) layout.names.push_back(info.channels[size_t(c)]);
+        } else {
+            // These formats know colour and alpha by position: name them as they will read back.
+            layout.names = colorLayoutOf(info, layout.sources).names();
         }
         return layout;
     }
 
-    // Pixels are in the working space unless a node tagged them otherwise (Read of a data file,
-    // ColorSpace): then writing ColorSpace(to: sRGB) to an sRGB PNG does not encode twice.
-    std::string inputColorSpace(const ImageInfo& info) const {
-        const auto tag = info.metadata.find("oiio:ColorSpace");
-        if (tag == info.metadata.end()) return workingColorSpace(*ocioConfig());
-        if (!ocioConfig()->getColorSpace(tag->second.c_str()))
-            fail(cannotWrite("the input is tagged oiio:ColorSpace '" + tag->second +
-                             "', a colour space the OpenColorIO config does not know"));
-        return tag->second;
+    // The image's channels `channels:` asks for, in file order.
+    std::vector<int> requestedChannels(const ImageInfo& info) const {
+        using Preset = ChannelRequest::Preset;
+        std::vector<int> sources;
+        if (channels_.preset == Preset::All) {
+            for (size_t c = 0; c < info.channels.size(); ++c) sources.push_back(int(c));
+        } else if (channels_.preset == Preset::Named) {
+            for (const std::string& name : channels_.names) {
+                const int c = info.channelIndex(name);
+                if (c < 0) failAtChannels("the image has no channel '" + name + "' (it has " + joined(info.channels) + ")");
+                sources.push_back(c);
+            }
+        } else {
+            const ColorChannels colour = ColorChannels::of(info);
+            if (colour.color.empty())
+                failAtChannels(cannotWrite(format_.name + " needs colour channels (R, G, B or one grey channel) for " +
+                                           channels_.said + " and the image has none (it has " +
+                                           joined(info.channels) + ")" +
+                                           (format_.layouts.empty() ? "; write them with channels: all" : "")));
+            sources = colour.color;
+            if (channels_.preset == Preset::Rgba) {
+                if (colour.alpha < 0)
+                    failAtChannels("channels: rgba, but the image has no alpha channel A (it has " +
+                                   joined(info.channels) + "); use channels: rgb");
+                sources.push_back(colour.alpha);
+            }
+        }
+        return sources;
+    }
+
+    // Which of the format's colour layouts the channels `sources` of the image make.
+    ColorLayout colorLayoutOf(const ImageInfo& info, const std::vector<int>& sources) const {
+        const ColorChannels colour = ColorChannels::of(info);
+        std::vector<int> colourAndAlpha = colour.color;
+        colourAndAlpha.push_back(colour.alpha);
+        const bool alpha = colour.alpha >= 0 && sources == colourAndAlpha;
+        const ColorLayout layout{colour.color.size() == 1, alpha};
+        const bool held = std::find(format_.layouts.begin(), format_.layouts.end(), layout) != format_.layouts.end();
+        if (!colour.color.empty() && (alpha || sources == colour.color) && held) return layout;
+        std::vector<std::string> names;
+        for (int c : sources) names.push_back(info.channels[size_t(c)]);
+        failAtChannels(format_.name + " files hold " + describeLayouts(format_.layouts) + ", not " + joined(names) +
+                       " (" + channels_.said + "); EXR and TIFF files hold any channels");
+    }
+
+    // The file's colour space and the conversion to it from the image's.
+    FileColor fileColor(const ImageInfo& info) const {
+        const OCIO::Config& config = *ocioConfig();
+        const std::string imageSpace = colorSpaceOf(info, config);
+        try {
+            if (displayView_)
+                return {displayViewColorSpace(config, *displayView_), ColorTransform(imageSpace, *displayView_)};
+            const std::string fileSpace =
+                colorSpace_.empty() ? autoWriteColorSpace(config, imageSpace, !isFloat(bits_)) : colorSpace_;
+            return {fileSpace, ColorTransform(imageSpace, fileSpace)};
+        } catch (const Error& e) {
+            // Only the user knows what colour data values (a matte, a raw read) stand for.
+            const std::string hint =
+                isDataColorSpace(config, imageSpace)
+                    ? "; to write data as colour, first say which colour space its values are in with a "
+                      "ColorSpace node with an explicit from:, or leave colorspace: auto to write them unchanged"
+                    : "";
+            throw Error(e.message() + hint, colorWhere_, id());
+        }
     }
 
     // The file's channels over the file's region, in the file's colour space, with alpha as the
     // format stores it.
-    ImageBuffer filePixels(ImageBuffer image, const FileLayout& layout, const ImageInfo& info) const {
+    ImageBuffer filePixels(ImageBuffer image, const Plan& plan) const {
+        const FileLayout& layout = plan.layout;
         // The image itself when the file takes all its channels in order over its box: a 4K
         // frame is not copied just to be written.
         bool allChannels = int(layout.sources.size()) == image.channels() && layout.region == image.box();
@@ -255,13 +447,14 @@ private:
         // Transfer curves apply to colour before it is multiplied by alpha, so unpremultiply in
         // linear light first: the reverse of what Read does.
         if (format_.unassociatedAlpha) unpremultiply(pixels, colour);
-        ColorTransform(inputColorSpace(info), colorSpace_).apply(pixels, colour);
+        plan.color.fromImage.apply(pixels, colour);
+        if (format_.kind == FileFormat::Kind::Hdr) clampToRgbe(pixels);
         return pixels;
     }
 
-    OIIO::ImageSpec fileSpec(const FileLayout& layout, const ImageInfo& info) const {
-        const Box2i& box = layout.region;
-        OIIO::ImageSpec spec(box.width(), box.height(), int(layout.names.size()), pixelType(bits_));
+    OIIO::ImageSpec fileSpec(const Plan& plan, const ImageInfo& info) const {
+        const Box2i& box = plan.layout.region;
+        OIIO::ImageSpec spec(box.width(), box.height(), int(plan.layout.names.size()), pixelType(bits_));
         spec.x = box.x0;
         spec.y = box.y0;
         const Box2i display = info.format.empty() ? box : info.format;
@@ -269,10 +462,11 @@ private:
         spec.full_y = display.y0;
         spec.full_width = display.width();
         spec.full_height = display.height();
-        spec.channelnames = layout.names;
-        spec.alpha_channel = indexOf(layout.names, "A");
-        spec.z_channel = indexOf(layout.names, "Z");
-        spec.attribute("oiio:ColorSpace", colorSpace_);
+        spec.channelnames = plan.layout.names;
+        spec.alpha_channel = indexOf(plan.layout.names, "A");
+        spec.z_channel = indexOf(plan.layout.names, "Z");
+        if (bits_ == Bits::U10 || bits_ == Bits::U12) spec.attribute("oiio:BitsPerSample", codeBits(bits_));
+        tagColorSpace(spec, plan.color.space);
         // Our colour is already unassociated (filePixels); OIIO must not divide it again.
         if (format_.unassociatedAlpha) spec.attribute("oiio:UnassociatedAlpha", 1);
         if (format_.kind == FileFormat::Kind::Exr) spec.attribute("compression", compression_);
@@ -280,6 +474,24 @@ private:
             spec.attribute("compression", "jpeg:" + std::to_string(quality_));
         setDateTime(spec);
         return spec;
+    }
+
+    // Names the file's colour space wherever its format keeps one, so Read's auto finds it again:
+    // OIIO stores oiio:ColorSpace as text in PNG, but of TIFF and JPEG keeps only "sRGB", and of
+    // HDR nothing (it reads every HDR as linear).
+    void tagColorSpace(OIIO::ImageSpec& spec, const std::string& space) const {
+        const OCIO::Config& config = *ocioConfig();
+        spec.attribute("oiio:ColorSpace", space);
+        if (format_.kind == FileFormat::Kind::Exr) {
+            // OIIO 2.4 drops oiio:ColorSpace from EXR headers; chromaticities tell other programs.
+            spec.attribute(kExrColorSpaceAttribute, space);
+            if (const auto primaries = knownChromaticities(config, space))
+                spec.attribute("chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), primaries->data());
+        }
+        // OIIO's DPX writer turns only the name "Linear" into the Linear transfer code: another
+        // linear space (ACEScg) needs it said directly.
+        if (format_.kind == FileFormat::Kind::Dpx && isLinearColorSpace(config, space))
+            spec.attribute("dpx:Transfer", "Linear");
     }
 
     // OIIO's EXR and TIFF writers stamp the time of writing (EXR capDate, TIFF DateTime) into
@@ -317,11 +529,13 @@ private:
         bool written = false;
         switch (bits_) {
             case Bits::U8:
-                written = out->write_image(OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels).data());
+                written = out->write_image(OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels, 8).data());
                 break;
+            case Bits::U10:
+            case Bits::U12:
             case Bits::U16:
-                written =
-                    out->write_image(OIIO::TypeDesc::UINT16, quantise<uint16_t>(pixels).data());
+                written = out->write_image(OIIO::TypeDesc::UINT16,
+                                           quantise<uint16_t>(pixels, codeBits(bits_)).data());
                 break;
             case Bits::Half:
             case Bits::Float:  // OIIO rounds float to half to nearest
@@ -343,6 +557,9 @@ private:
         return "cannot write '" + path_.string() + "': " + (why.empty() ? "unknown error" : why);
     }
 
+    // Errors about what `channels:` asked for point at it (at the node when it is the default).
+    [[noreturn]] void failAtChannels(const std::string& message) const { throw Error(message, channelsWhere_, id()); }
+
     static int indexOf(const std::vector<std::string>& names, const std::string& name) {
         const auto it = std::find(names.begin(), names.end(), name);
         return it == names.end() ? -1 : int(it - names.begin());
@@ -359,9 +576,33 @@ private:
     Bits bits_;
     std::string compression_;
     int quality_;
-    std::string colorSpace_;  // the file's: resolved from "auto" by bits_
-    bool timestamps_ = false;  // RenderSettings::fileTimestamps of the render under way
+    ChannelRequest channels_;
+    SourceLocation channelsWhere_;
+    std::string colorSpace_;                  // `colorspace:` in the config's spelling; empty = auto
+    std::optional<DisplayView> displayView_;  // resolved; set when `display:` or `view:` is
+    SourceLocation colorWhere_;               // of whichever of them was given
+    // Per render, set by prepare() (which the engine runs before writeOutput()).
+    bool timestamps_ = false;  // RenderSettings::fileTimestamps
+    std::optional<Plan> plan_;
 };
+
+// "EXR float, half; TIFF 16, 8, float; ...": what `bits` each format takes, its auto first.
+std::string bitsPerFormat() {
+    std::string text;
+    for (const FileFormat& format : fileFormats()) {
+        std::vector<std::string> held;
+        for (Bits bits : format.bits) held.push_back(bitsName(bits));
+        text += (text.empty() ? "" : "; ") + format.name + " " + joined(held);
+    }
+    return text;
+}
+
+std::string extensions() {
+    std::vector<std::string> all;
+    for (const FileFormat& format : fileFormats())
+        for (const std::string& extension : format.extensions) all.push_back(extension);
+    return joined(all);
+}
 
 }  // namespace
 
@@ -370,27 +611,41 @@ NodeType writeNodeType() {
     type.name = "Write";
     type.doc =
         "Writes its input to an image file when the scene is rendered; the format comes from the "
-        "extension (.exr, .tif/.tiff, .png, .jpg/.jpeg). The file is written beside the target "
-        "under a temporary name and renamed over it, so a failed render leaves the previous file "
-        "intact; missing folders are created. EXR and TIFF get every channel (EXR keeps names, "
-        "data and display window); PNG gets R, G, B (or grey) and A, JPEG R, G, B (or grey), "
-        "framed to the display window. Integer pixels are clamped to [0, 1] and rounded. Files carry "
-        "no write time unless the render asks for it (`render --timestamp`), so one scene gives "
-        "byte-identical files.";
+        "extension (" + extensions() + "). The file is written beside the target under a temporary "
+        "name and renamed over it, so a failed render leaves the previous file intact; missing "
+        "folders are created. EXR and TIFF hold any channels (EXR keeps names, data and display "
+        "window); PNG holds R, G, B or grey, with or without A; DPX R, G, B with or without A, or "
+        "grey; JPEG R, G, B or grey; HDR R, G, B (no negative values): framed to the display window. "
+        "Colour goes from the image's colour space (its oiio:ColorSpace metadata) to the file's, "
+        "which the file names as far as its format can (EXR: a colorSpace attribute, and "
+        "chromaticities for known gamuts; PNG: any name; TIFF and JPEG: sRGB only; DPX: a linear "
+        "transfer; HDR: nothing), so that Read's colorspace: auto finds it again. Integer pixels are "
+        "clamped to [0, 1] and rounded to the nearest code. Files carry no write time unless the "
+        "render asks for it (`render --timestamp`), so one scene gives byte-identical files.";
     type.params = {
         {"in", ParamKind::Input, "", "the image to write", true, {}},
         {"file", ParamKind::String, "", "the file to write; relative paths start at the scene file",
          true, {}},
         {"bits", ParamKind::Enum, "auto",
-         "pixel type: auto = float for EXR, 16 for TIFF, 8 for PNG and JPEG; EXR holds half or "
-         "float, TIFF 8, 16 or float, PNG 8 or 16, JPEG 8",
-         false, kBitsChoices},
+         "pixel type, auto = the first one each format holds: " + bitsPerFormat(), false, kBitsChoices},
+        {"channels", ParamKind::Any, "auto",
+         "rgb (R, G, B or one grey channel), rgba, all, or a list of the image's channel names; "
+         "auto = all for EXR and float TIFF, rgb for the other files (as Nuke's Write)",
+         false, {}},
         {"compression", ParamKind::Enum, "zip", "EXR compression (EXR only)", false,
          kExrCompressions},
         {"colorspace", ParamKind::String, "auto",
-         "colour space of the file: auto = linear for half/float files, sRGB for 8/16-bit ones; "
-         "or any OCIO colour space name. Pixels are converted from the colour space their "
-         "oiio:ColorSpace metadata names (set by Read and ColorSpace), else the working space",
+         "colour space of the file: auto = the image's own, except that linear light going to an "
+         "integer file (8 to 16 bits) is encoded to the config's display-referred space (sRGB in the "
+         "shipped config); data stays data, unchanged. Or an OCIO colour space to convert to (data "
+         "cannot be: say what colour it is with a ColorSpace node first)",
+         false, {}},
+        {"display", ParamKind::String, "",
+         "an OCIO display: the pixels go through its view transform instead of a colour space "
+         "conversion, and the file holds the view's colour space. With only `view` given, the "
+         "config's default display. Not with `colorspace`",
+         false, {}},
+        {"view", ParamKind::String, "", "the view of `display`, e.g. Standard; default: the display's default view",
          false, {}},
         {"quality", ParamKind::Integer, "95", "JPEG quality, 1 to 100 (JPEG only)", false, {}},
     };

@@ -36,7 +36,7 @@ mkdir -p "$out/obj"
 
 # A generated Ninja file gives incremental rebuilds with header dependencies for free.
 cxxflags="-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined"
-cxxflags+=" -I$root/include -I$root -DFILMCOMP_DEFAULT_OCIO_CONFIG=\\\"$root/nodes/ocio/config.ocio\\\""
+cxxflags+=" -I$root/include -I$root"
 cxxflags+=" $(pkg-config --cflags OpenImageIO OpenColorIO yaml-cpp tbb)"
 libs="$(pkg-config --libs OpenImageIO OpenColorIO yaml-cpp tbb) -lpthread"
 {
@@ -102,6 +102,8 @@ make_image_seeds() {
   rm -rf "$tmp"
 }
 
+# The targets are not laid out beside a share/ folder: they use the shipped config by name.
+export OCIO="$root/nodes/ocio/config.ocio"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 failed=0

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,20 +29,28 @@ inline std::string shellQuote(const std::string& s) {
     return q + "'";
 }
 
-// Runs `filmcomp ARGS` (ARGS as shell words) in `cwd` with no standard input, killed after
-// `timeoutSeconds`. `prefix` is shell text run first in the same shell (e.g. "ulimit -n 64 &&").
-// Under AddressSanitizer an impossible allocation must throw std::bad_alloc like it does in a
-// normal build, not abort.
-inline CliResult runCli(const std::filesystem::path& cwd, const std::string& args, int timeoutSeconds = 120,
-                        const std::string& prefix = "") {
+// One run of the command line: `program ARGS` (ARGS as shell words) in `cwd` with no standard
+// input. `prefix` is shell text run first in the same shell (e.g. "ulimit -n 64 &&", "env -u OCIO").
+struct CliJob {
+    std::filesystem::path cwd;
+    std::string args;
+    std::string prefix;
+    std::string program = FILMCOMP_CLI;  // the build's CLI, or a copy of it elsewhere
+};
+
+// The job as one shell command, killed after `timeoutSeconds`. Under AddressSanitizer an
+// impossible allocation must throw std::bad_alloc like it does in a normal build, not abort.
+inline std::string cliCommand(const CliJob& job, int timeoutSeconds) {
     const char* asan = std::getenv("ASAN_OPTIONS");
     const std::string env =
         "ASAN_OPTIONS=" + shellQuote(std::string(asan ? asan : "") + ":allocator_may_return_null=1");
-    const std::string cmd = "cd " + shellQuote(cwd.string()) + " && ulimit -c 0 && " + prefix + " " + env +
-                            " timeout -k 5 " + std::to_string(timeoutSeconds) + " " + FILMCOMP_CLI + " " + args +
-                            " </dev/null 2>&1";
+    return "cd " + shellQuote(job.cwd.string()) + " && ulimit -c 0 && " + job.prefix + " " + env +
+           " timeout -k 5 " + std::to_string(timeoutSeconds) + " " + shellQuote(job.program) + " " + job.args +
+           " </dev/null 2>&1";
+}
+
+inline CliResult finishCli(FILE* pipe) {
     CliResult r;
-    FILE* pipe = popen(cmd.c_str(), "r");
     char buf[4096];
     size_t n;
     while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
@@ -53,6 +62,31 @@ inline CliResult runCli(const std::filesystem::path& cwd, const std::string& arg
     // The shell reports a child killed by a signal as 128 + signal.
     if (r.status > 128) r.signalled = true;
     return r;
+}
+
+// Runs every job at once and returns their results in order: each start of the CLI costs a few
+// tenths of a second (it loads some 260 shared libraries), so independent runs overlap. Their
+// outputs are a few lines, far less than a pipe holds, so collecting them one after the other
+// cannot stall the others.
+inline std::vector<CliResult> runConcurrently(const std::vector<CliJob>& jobs, int timeoutSeconds = 120) {
+    std::vector<FILE*> pipes;
+    for (const CliJob& job : jobs) {
+        FILE* pipe = popen(cliCommand(job, timeoutSeconds).c_str(), "r");
+        if (!pipe) throw std::runtime_error("cannot start " + job.program);
+        pipes.push_back(pipe);
+    }
+    std::vector<CliResult> results;
+    for (FILE* pipe : pipes) results.push_back(finishCli(pipe));
+    return results;
+}
+
+inline CliResult runCli(const CliJob& job, int timeoutSeconds = 120) {
+    return runConcurrently({job}, timeoutSeconds).front();
+}
+
+inline CliResult runCli(const std::filesystem::path& cwd, const std::string& args, int timeoutSeconds = 120,
+                        const std::string& prefix = "") {
+    return runCli(CliJob{cwd, args, prefix}, timeoutSeconds);
 }
 
 inline std::string readBytes(const std::filesystem::path& p) {

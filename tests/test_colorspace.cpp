@@ -139,10 +139,19 @@ TEST(ColorTransform, ColourChannelsAreFoundByName) {
     for (int c = 1; c < 4; ++c) EXPECT_NEAR(pixel.data()[c], srgbToLinear(before[c]), 1e-5) << c;
 }
 
-TEST(ColorTransform, RawIsNeverConverted) {
-    EXPECT_TRUE(ColorTransform("raw", "sRGB").isIdentity());
+// Data has no colour to convert: marking colour as data changes no value, and converting data to
+// colour is refused rather than silently doing nothing (OCIO makes it a no-op).
+TEST(ColorTransform, DataIsNeverConverted) {
+    EXPECT_TRUE(ColorTransform("linear", "raw").isIdentity());
+    EXPECT_TRUE(ColorTransform("raw", "raw").isIdentity());
     EXPECT_TRUE(ColorTransform("linear", "linear").isIdentity());
     EXPECT_FALSE(ColorTransform("linear", "sRGB").isIdentity());
+    try {
+        ColorTransform("raw", "sRGB");
+        FAIL() << "data was converted to colour";
+    } catch (const Error& e) {
+        EXPECT_THAT(e.what(), HasSubstr("'raw' is a data colour space"));
+    }
 }
 
 // constant (R, G, B, A) -> ColorSpace, rendered with tiny tiles.
@@ -186,7 +195,8 @@ TEST(ColorSpaceNode, UnknownColourSpaceListsTheKnownOnes) {
     } catch (const Error& e) {
         EXPECT_EQ(e.nodeId(), "convert");
         EXPECT_THAT(e.what(), HasSubstr("'to': unknown colour space 'Rec.2020'"));
-        EXPECT_THAT(e.what(), HasSubstr("known: linear, sRGB, Rec.709, ACEScg, raw"));
+        EXPECT_THAT(e.what(), HasSubstr("in the OpenColorIO config '" + filmcomp::nodes::ocioConfigPath() + "'"));
+        EXPECT_THAT(e.what(), HasSubstr("known: linear, sRGB, Rec.709, ACEScg, ACES2065-1, raw"));
     }
 }
 

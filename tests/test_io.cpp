@@ -205,17 +205,15 @@ TEST(Write, Png8EncodesSrgbAndRounds) {
 
     const FileImage out = readFile(dir.file("out.png"), OIIO::TypeDesc::UINT8);
     EXPECT_EQ(out.spec.format, OIIO::TypeDesc::UINT8);
-    ASSERT_EQ(out.spec.nchannels, 4);
-    for (int x = 0; x < out.spec.width; ++x) {
+    ASSERT_EQ(out.spec.nchannels, 3);  // PNG's default is channels: rgb
+    for (int x = 0; x < out.spec.width; ++x)
         for (int c = 0; c < 3; ++c) EXPECT_EQ(out.at(x, 0, c), expectedCode(kSrgb8, x, c)) << x << "," << c;
-        EXPECT_EQ(out.at(x, 0, 3), 255);
-    }
 }
 
 TEST(Write, Tiff16EncodesSrgbAndRounds) {
     TempDir dir;
     writeFile(dir.file("colours.exr"), knownColours());
-    readAndWrite(dir.file("colours.exr"), dir.file("out.tif"));
+    readAndWrite(dir.file("colours.exr"), dir.file("out.tif"), {{"channels", "rgba"}});
 
     const FileImage out = readFile(dir.file("out.tif"), OIIO::TypeDesc::UINT16);
     EXPECT_EQ(out.spec.format, OIIO::TypeDesc::UINT16);
@@ -271,7 +269,7 @@ TEST(Write, PngStoresUnassociatedAlphaAndReadPremultiplies) {
     half.spec.alpha_channel = 3;
     half.pixels = {0.09f, 0.09f, 0.09f, 0.5f};
     writeFile(dir.file("half.exr"), half);
-    readAndWrite(dir.file("half.exr"), dir.file("half.png"));
+    readAndWrite(dir.file("half.exr"), dir.file("half.png"), {{"channels", "rgba"}});
 
     const FileImage out = readFile(dir.file("half.png"), OIIO::TypeDesc::UINT8);
     EXPECT_EQ(out.pixels, (std::vector<float>{118, 118, 118, 128}));
@@ -287,7 +285,7 @@ TEST(Write, PngStoresUnassociatedAlphaAndReadPremultiplies) {
 TEST(Write, PngAndJpegHoldTheDisplayWindow) {
     TempDir dir;
     writeFile(dir.file("plate.exr"), depthPlate());
-    readAndWrite(dir.file("plate.exr"), dir.file("out.png"));
+    readAndWrite(dir.file("plate.exr"), dir.file("out.png"), {{"channels", "rgba"}});
     readAndWrite(dir.file("plate.exr"), dir.file("out.jpg"));
 
     for (const char* name : {"out.png", "out.jpg"}) {
@@ -629,7 +627,8 @@ TEST(Read, MultiPartExrGivesThePartsThatShareTheDataWindow) {
         EXPECT_EQ(px[6], 200 + 3 * i + 2);
     }
     EXPECT_THAT(engine.stats().nodes.at("plate").notes,
-                ::testing::ElementsAre(HasSubstr("part 3 'shifted' left out: its data window differs")));
+                ::testing::ElementsAre(HasSubstr("part 3 'shifted' left out: its data window differs"),
+                                       HasSubstr("colour space 'linear' (role scene_linear (float pixels)), kept")));
 }
 
 TEST(Read, MipMappedFileGivesItsFullResolutionLevel) {

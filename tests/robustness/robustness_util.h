@@ -160,7 +160,8 @@ inline ::testing::AssertionResult untouched(const std::vector<std::string>& dama
 inline std::optional<std::string> unprivilegedPrefix() {
     if (::geteuid() != 0) return std::string();
     const std::string prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups env";
-    const std::string config = std::string(FILMCOMP_SOURCE_DIR) + "/nodes/ocio/config.ocio";
+    // The shipped config, found beside the program as the CLI finds it.
+    const std::string config = (fs::path(FILMCOMP_CLI).parent_path() / "../share/filmcomp/ocio/config.ocio").string();
     const std::string probe = prefix + " sh -c " + shellQuote("test -x " + shellQuote(FILMCOMP_CLI) + " && test -r " +
                                                               shellQuote(config)) + " >/dev/null 2>&1";
     if (std::system(probe.c_str()) != 0) return std::nullopt;

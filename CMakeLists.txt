@@ -59,6 +59,11 @@ add_executable(filmcomp_cli ${FILMCOMP_CLI_SOURCES})
 set_target_properties(filmcomp_cli PROPERTIES OUTPUT_NAME filmcomp)
 target_include_directories(filmcomp_cli PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(filmcomp_cli PRIVATE ${FILMCOMP_LINK_LIBRARY})
+# The program and the config it finds beside it (share/ next to bin/); the library, headers and
+# package files are not installed yet.
+include(GNUInstallDirs)
+install(TARGETS filmcomp_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${CMAKE_SOURCE_DIR}/nodes/ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/filmcomp/ocio)
 
 add_executable(embed_example ${CMAKE_SOURCE_DIR}/examples/embed/embed.cpp)
 target_link_libraries(embed_example PRIVATE ${FILMCOMP_LINK_LIBRARY})

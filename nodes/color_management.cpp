@@ -1,7 +1,8 @@
 #include "nodes/color_management.h"
 
+#include <OpenImageIO/strutil.h>
+
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <dlfcn.h>
@@ -13,18 +14,6 @@ namespace filmcomp::nodes {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string lowercase(std::string text) {
-    std::transform(text.begin(), text.end(), text.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return text;
-}
-
-std::string joined(const std::vector<std::string>& names) {
-    std::string text;
-    for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
-    return text;
-}
 
 // OCIO configs do not remember the file they came from, and messages must name it: every config
 // loadOcioConfig() makes is recorded here. Configs live as long as the process in practice.
@@ -60,8 +49,14 @@ fs::path moduleDirectory() {
 
 using Rgb = std::array<float, 3>;
 
+
 OCIO::ConstCPUProcessorRcPtr processor(const OCIO::Config& config, const std::string& from, const std::string& to) {
-    return config.getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
+    try {
+        return config.getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
+    } catch (const OCIO::Exception& e) {
+        throw Error("cannot convert colour space '" + from + "' to '" + to + "' with " + configLabel(config) + ": " +
+                    e.what());
+    }
 }
 
 Rgb applied(const OCIO::ConstCPUProcessorRcPtr& cpu, Rgb rgb) {
@@ -178,8 +173,8 @@ OcioConfigFile findOcioConfig(const char* ocioEnv) {
         std::error_code error;
         if (fs::is_regular_file(candidate, error)) return {candidate, false};
     }
-    throw Error("no OpenColorIO config: $OCIO is not set and filmcomp's own config is not at " +
-                (candidates.empty() ? std::string("any place beside the program") : joined(candidates)));
+    throw Error("no OpenColorIO config: $OCIO is not set (or empty) and filmcomp's own config is not at " +
+                (candidates.empty() ? std::string("any place beside the program") : OIIO::Strutil::join(candidates, ", ")));
 }
 
 OCIO::ConstConfigRcPtr loadOcioConfig(const char* ocioEnv) {
@@ -218,7 +213,7 @@ std::string requireColorSpace(const OCIO::Config& config, const std::string& nam
     if (OCIO::ConstColorSpaceRcPtr space = config.getColorSpace(name.c_str())) return space->getName();
     std::vector<std::string> known;
     for (int i = 0; i < config.getNumColorSpaces(); ++i) known.push_back(config.getColorSpaceNameByIndex(i));
-    throw Error("unknown colour space '" + name + "' in " + configLabel(config) + " (known: " + joined(known) + ")");
+    throw Error("unknown colour space '" + name + "' in " + configLabel(config) + " (known: " + OIIO::Strutil::join(known, ", ") + ")");
 }
 
 bool isDataColorSpace(const OCIO::Config& config, const std::string& name) {
@@ -252,7 +247,7 @@ std::string displayReferredColorSpace(const OCIO::Config& config) {
         if (space && !space->isData() && !isLinearColorSpace(config, space->getName())) return space->getName();
     }
     throw Error(configLabel(config) + " names no display-referred colour space for integer files: none of its roles " +
-                joined(roles) + " is a non-linear colour space; name the file's colour space with colorspace:");
+                OIIO::Strutil::join(roles, ", ") + " is a non-linear colour space; name the file's colour space with colorspace:");
 }
 
 // --- Images -------------------------------------------------------------------------------------
@@ -274,7 +269,7 @@ FileColorSpace fileColorSpace(const OCIO::Config& config, const OIIO::ImageSpec&
                                       std::pair{oiioTag, std::string("its ") + kColorSpaceKey + " tag"}})
         if (!tag.empty() && config.getColorSpace(tag.c_str())) return {requireColorSpace(config, tag), reason};
     // OIIO's generic names for what a file says (a PNG's gAMA 1.0 or sRGB chunk, Radiance HDR).
-    const std::string generic = lowercase(oiioTag);
+    const std::string generic = OIIO::Strutil::lower(oiioTag);
     if (generic == "linear") return {workingColorSpace(config), "its oiio:ColorSpace tag '" + oiioTag + "' (role scene_linear)"};
     if (generic == "srgb")
         return {displayReferredColorSpace(config), "its oiio:ColorSpace tag '" + oiioTag + "' (the display-referred role)"};
@@ -294,8 +289,14 @@ std::string graphColorSpace(const OCIO::Config& config, const std::string& image
                                                                                           : workingColorSpace(config);
 }
 
-std::string autoWriteColorSpace(const OCIO::Config& config, const std::string& imageSpace, bool integerFile) {
-    return integerFile && isLinearColorSpace(config, imageSpace) ? displayReferredColorSpace(config) : imageSpace;
+std::string autoWriteColorSpace(const OCIO::Config& config, const ImageInfo& image, bool integerFile,
+                                bool namesColorSpace) {
+    const std::string space = colorSpaceOf(image, config);
+    if (!isLinearColorSpace(config, space)) return space;  // data, or already encoded
+    if (!integerFile) return namesColorSpace ? space : workingColorSpace(config);
+    const auto decodedFrom = image.metadata.find(kDecodedFromKey);
+    if (namesColorSpace && decodedFrom != image.metadata.end()) return decodedFrom->second;
+    return displayReferredColorSpace(config);
 }
 
 std::optional<std::array<float, 8>> knownChromaticities(const OCIO::Config& config, const std::string& name) {
@@ -333,18 +334,18 @@ DisplayView resolveDisplayView(const OCIO::Config& config, const DisplayView& as
     for (int i = 0; i < config.getNumDisplays(); ++i) displays.push_back(config.getDisplay(i));
     const std::string display = asked.display.empty() ? config.getDefaultDisplay() : asked.display;
     for (const std::string& known : displays)
-        if (lowercase(known) == lowercase(display)) resolved.display = known;
+        if (OIIO::Strutil::iequals(known, display)) resolved.display = known;
     if (resolved.display.empty())
-        throw Error("unknown display '" + display + "' in " + configLabel(config) + " (known: " + joined(displays) + ")");
+        throw Error("unknown display '" + display + "' in " + configLabel(config) + " (known: " + OIIO::Strutil::join(displays, ", ") + ")");
     std::vector<std::string> views;
     for (int i = 0; i < config.getNumViews(resolved.display.c_str()); ++i)
         views.push_back(config.getView(resolved.display.c_str(), i));
     const std::string view = asked.view.empty() ? config.getDefaultView(resolved.display.c_str()) : asked.view;
     for (const std::string& known : views)
-        if (lowercase(known) == lowercase(view)) resolved.view = known;
+        if (OIIO::Strutil::iequals(known, view)) resolved.view = known;
     if (resolved.view.empty())
         throw Error("unknown view '" + view + "' of display '" + resolved.display + "' in " + configLabel(config) +
-                    " (known: " + joined(views) + ")");
+                    " (known: " + OIIO::Strutil::join(views, ", ") + ")");
     return resolved;
 }
 

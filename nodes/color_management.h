@@ -70,6 +70,11 @@ std::string displayReferredColorSpace(const OCIO::Config& config);
 inline constexpr const char* kColorSpaceKey = "oiio:ColorSpace";
 std::string colorSpaceOf(const ImageInfo& info, const OCIO::Config& config);
 
+// The encoding (a non-linear colour space) Read decoded the image's pixels from, kept while the
+// image stays in the space Read decoded to: nodes that change the colour space drop it. Write's
+// auto encodes back to it, so a Rec.709 PNG read and written again changes no pixel.
+inline constexpr const char* kDecodedFromKey = "filmcomp:decodedFrom";
+
 // --- Files ------------------------------------------------------------------------------------
 
 // The colour space a file's pixels are in when Read says `colorspace: auto`, and why: the name
@@ -90,10 +95,14 @@ FileColorSpace fileColorSpace(const OCIO::Config& config, const OIIO::ImageSpec&
 // else the working space (sRGB, Rec.709 and log encodings are decoded).
 std::string graphColorSpace(const OCIO::Config& config, const std::string& imageSpace);
 
-// What Write's `colorspace: auto` writes an image in `imageSpace` as: its own space, except that
-// linear light going to an integer file is encoded to displayReferredColorSpace().
-std::string autoWriteColorSpace(const OCIO::Config& config, const std::string& imageSpace,
-                                bool integerFile);
+// What Write's `colorspace: auto` writes `image` as. Data, and spaces that are already encoded,
+// stay as they are. Linear light goes to an integer file encoded as Read decoded it
+// (kDecodedFromKey), else as displayReferredColorSpace(). A float file holds the image's own
+// space, unless the format cannot store its name (`namesColorSpace` false: TIFF, HDR): then
+// scene_linear, which is what Read's auto takes such a file to hold. Only PNG and EXR files
+// store any name, so in other integer files the encoding is the display-referred one.
+std::string autoWriteColorSpace(const OCIO::Config& config, const ImageInfo& image, bool integerFile,
+                                bool namesColorSpace);
 
 // EXR string attribute that names the colour space of the pixels in the files filmcomp writes.
 // OIIO 2.4 neither writes nor reads oiio:ColorSpace in EXR headers (it reports every EXR as

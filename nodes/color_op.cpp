@@ -6,6 +6,7 @@ ImageInfo ColorOpNode::info(const std::vector<const ImageInfo*>& inputs) const {
     ImageInfo info = *inputs[0];
     makeTransform(info);
     info.metadata[kColorSpaceKey] = resultColorSpace(info);
+    info.metadata.erase(kDecodedFromKey);  // the pixels are no longer what Read decoded
     return info;
 }
 

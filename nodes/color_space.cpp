@@ -20,11 +20,14 @@ private:
           toWhere_(params.where("to")) {}
 
     ColorTransform makeTransform(const ImageInfo& input) const override {
+        const std::string from = source(input);
         try {
-            return ColorTransform(source(input), to_);
+            return ColorTransform(from, to_);
         } catch (const Error& e) {
             if (!from_.empty()) throw Error(e.message(), fromWhere_, id());
-            throw Error(e.message() + "; it is the colour space the input carries: say what its values are with from:", toWhere_, id());
+            const bool data = isDataColorSpace(*ocioConfig(), from);
+            throw Error(e.message() + (data ? "; it is the colour space the input carries: say what its values are with from:" : ""),
+                        toWhere_, id());
         }
     }
 

@@ -13,8 +13,9 @@
 
 namespace filmcomp::nodes {
 
-// Which channels hold colour: R, G, B (ImageInfo::rgb()), or the single grey channel of an image
-// with fewer than three channels (never Z or film.*, which are data); empty when there is none.
+// Which channels hold colour: R, G, B (ImageInfo::rgb()), or the one grey channel of an image
+// with fewer than three channels (never Z or film.*, which are data); empty when there is none
+// (or more than one such channel, as R and G alone).
 // Alpha is "A" when present.
 struct ColorChannels {
     std::vector<int> color;

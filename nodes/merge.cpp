@@ -31,6 +31,10 @@ public:
             fail("A is in colour space '" + spaces.a + "' and B in '" + spaces.b +
                  "', and data is not merged with colour; convert one with a ColorSpace node");
         out.metadata[kColorSpaceKey] = spaces.a;
+        // The result is in A's space, so it was decoded as A was (if at all).
+        const auto decodedFrom = in[0]->metadata.find(kDecodedFromKey);
+        if (decodedFrom == in[0]->metadata.end()) out.metadata.erase(kDecodedFromKey);
+        else out.metadata[kDecodedFromKey] = decodedFrom->second;
         return out;
     }
 

@@ -125,6 +125,7 @@ private:
         info.channels = file.channels();
         const FileColorSpace source = sourceColorSpace(file);
         info.metadata[kColorSpaceKey] = graphColorSpace(*ocioConfig(), source.name);
+        if (info.metadata[kColorSpaceKey] != source.name) info.metadata[kDecodedFromKey] = source.name;
         info.metadata[kFileColorSpaceKey] = source.name;
         info.metadata[kReasonKey] = source.reason;
         info.metadata["read.pixelType"] = spec.format.c_str();

@@ -6,6 +6,8 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <OpenImageIO/strutil.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -49,8 +51,16 @@ Bits parseBits(const std::string& text) {
 
 bool isFloat(Bits bits) { return bits == Bits::Half || bits == Bits::Float; }
 
-// How many bits an integer code has (8 ... 16); only for integer Bits.
-int codeBits(Bits bits) { return std::stoi(bitsName(bits)); }
+// How many bits an integer code has; only for integer Bits.
+int codeBits(Bits bits) {
+    switch (bits) {
+        case Bits::U8: return 8;
+        case Bits::U10: return 10;
+        case Bits::U12: return 12;
+        default: break;
+    }
+    return 16;
+}
 
 // What OIIO is handed: 10- and 12-bit codes travel in 16-bit values (oiio:BitsPerSample says
 // how many bits the file keeps).
@@ -126,15 +136,9 @@ const std::vector<FileFormat>& fileFormats() {
     return formats;
 }
 
-std::string lowercase(std::string text) {
-    std::transform(text.begin(), text.end(), text.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return text;
-}
-
 // The format named by the file's extension; throws Error listing the supported ones.
 const FileFormat& formatOf(const fs::path& file) {
-    const std::string extension = lowercase(file.extension().string());
+    const std::string extension = OIIO::Strutil::lower(file.extension().string());
     std::string known;
     for (const FileFormat& format : fileFormats())
         for (const std::string& candidate : format.extensions) {
@@ -143,12 +147,6 @@ const FileFormat& formatOf(const fs::path& file) {
         }
     throw Error("cannot tell the file format from the extension of '" + file.string() +
                 "' (supported: " + known + ")");
-}
-
-std::string joined(const std::vector<std::string>& names) {
-    std::string text;
-    for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
-    return text;
 }
 
 // What `channels:` asks for: a preset, or channel names.
@@ -212,7 +210,10 @@ class WriteNode final : public Node {
 public:
     explicit WriteNode(const NodeDecl& decl) : WriteNode(decl, NodeParams(decl)) {}
 
+    // The layout and colour plan are checked here too, so `validate` finds what `render` would.
     ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override {
+        fileLayout(*inputs[0]);
+        fileColor(*inputs[0]);
         return *inputs[0];
     }
 
@@ -320,7 +321,7 @@ private:
                     params.fail("channels", "channel '" + text + "' is listed twice");
                 request.names.push_back(text);
             }
-            request.said += joined(request.names) + "]";
+            request.said += OIIO::Strutil::join(request.names, ", ") + "]";
             return request;
         }
         params.fail("channels", "expected auto, rgb, rgba, all or a list of channel names, got " +
@@ -375,7 +376,7 @@ private:
         } else if (channels_.preset == Preset::Named) {
             for (const std::string& name : channels_.names) {
                 const int c = info.channelIndex(name);
-                if (c < 0) failAtChannels("the image has no channel '" + name + "' (it has " + joined(info.channels) + ")");
+                if (c < 0) failAtChannels("the image has no channel '" + name + "' (it has " + OIIO::Strutil::join(info.channels, ", ") + ")");
                 sources.push_back(c);
             }
         } else {
@@ -383,13 +384,13 @@ private:
             if (colour.color.empty())
                 failAtChannels(cannotWrite(format_.name + " needs colour channels (R, G, B or one grey channel) for " +
                                            channels_.said + " and the image has none (it has " +
-                                           joined(info.channels) + ")" +
+                                           OIIO::Strutil::join(info.channels, ", ") + ")" +
                                            (format_.layouts.empty() ? "; write them with channels: all" : "")));
             sources = colour.color;
             if (channels_.preset == Preset::Rgba) {
                 if (colour.alpha < 0)
                     failAtChannels("channels: rgba, but the image has no alpha channel A (it has " +
-                                   joined(info.channels) + "); use channels: rgb");
+                                   OIIO::Strutil::join(info.channels, ", ") + "); use channels: rgb");
                 sources.push_back(colour.alpha);
             }
         }
@@ -407,7 +408,7 @@ private:
         if (!colour.color.empty() && (alpha || sources == colour.color) && held) return layout;
         std::vector<std::string> names;
         for (int c : sources) names.push_back(info.channels[size_t(c)]);
-        failAtChannels(format_.name + " files hold " + describeLayouts(format_.layouts) + ", not " + joined(names) +
+        failAtChannels(format_.name + " files hold " + describeLayouts(format_.layouts) + ", not " + OIIO::Strutil::join(names, ", ") +
                        " (" + channels_.said + "); EXR and TIFF files hold any channels");
     }
 
@@ -419,7 +420,7 @@ private:
             if (displayView_)
                 return {displayViewColorSpace(config, *displayView_), ColorTransform(imageSpace, *displayView_)};
             const std::string fileSpace =
-                colorSpace_.empty() ? autoWriteColorSpace(config, imageSpace, !isFloat(bits_)) : colorSpace_;
+                colorSpace_.empty() ? autoWriteColorSpace(config, info, !isFloat(bits_), namesColorSpace()) : colorSpace_;
             return {fileSpace, ColorTransform(imageSpace, fileSpace)};
         } catch (const Error& e) {
             // Only the user knows what colour data values (a matte, a raw read) stand for.
@@ -475,6 +476,9 @@ private:
         setDateTime(spec);
         return spec;
     }
+
+    // Whether the format keeps the colour space's name (see tagColorSpace).
+    bool namesColorSpace() const { return format_.kind == FileFormat::Kind::Exr || format_.kind == FileFormat::Kind::Png; }
 
     // Names the file's colour space wherever its format keeps one, so Read's auto finds it again:
     // OIIO stores oiio:ColorSpace as text in PNG, but of TIFF and JPEG keeps only "sRGB", and of
@@ -592,7 +596,7 @@ std::string bitsPerFormat() {
     for (const FileFormat& format : fileFormats()) {
         std::vector<std::string> held;
         for (Bits bits : format.bits) held.push_back(bitsName(bits));
-        text += (text.empty() ? "" : "; ") + format.name + " " + joined(held);
+        text += (text.empty() ? "" : "; ") + format.name + " " + OIIO::Strutil::join(held, ", ");
     }
     return text;
 }
@@ -601,7 +605,7 @@ std::string extensions() {
     std::vector<std::string> all;
     for (const FileFormat& format : fileFormats())
         for (const std::string& extension : format.extensions) all.push_back(extension);
-    return joined(all);
+    return OIIO::Strutil::join(all, ", ");
 }
 
 }  // namespace

@@ -246,4 +246,59 @@ TEST(OcioConfigSearch, ShippedConfigIsBesideTheProgram) {
     }
 }
 
+using filmcomp::testing::sameBits;
+
+// Renders Read(`in`) -> Write(`out`, params) in-process.
+void readAndWrite(const std::string& in, const std::string& out, Value::Map writeParams = {}) {
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", in}});
+    writeParams.emplace_back("in", Value("plate"));
+    writeParams.emplace_back("file", Value(out));
+    g.add("out", "Write", writeParams);
+    Engine(g.build()).renderOutputs();
+}
+
+ImageBuffer readBack(const std::string& path) {
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", path}, {"colorspace", "raw"}});  // the stored values
+    return Engine(g.build()).render("plate");
+}
+
+// A file in an encoding other than the display-referred one comes back in that encoding.
+TEST(ColorRoundTrip, AnEncodedFileIsWrittenBackInItsEncoding) {
+    TempDir dir;
+    readAndWrite(writePlate(dir, "plate.exr", ""), dir.file("video.png"), {{"colorspace", "Rec.709"}});
+    readAndWrite(dir.file("video.png"), dir.file("again.png"));
+    EXPECT_TRUE(sameBits(readBack(dir.file("video.png")), readBack(dir.file("again.png"))));
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("again.png")}});
+    EXPECT_EQ(Engine(g.build()).info("plate").metadata.at("read.colorspace"), "Rec.709");
+}
+
+// TIFF and HDR cannot name ACEScg: auto writes scene_linear, which is what reading them assumes.
+TEST(ColorRoundTrip, FloatFilesThatCannotNameTheirSpaceHoldSceneLinear) {
+    TempDir dir;
+    const std::string cg = writePlate(dir, "cg.exr", "ACEScg");
+    const Rgb expected = converted("ACEScg", "linear", kColour);
+    for (const char* name : {"cg.tif", "cg.hdr"}) {
+        readAndWrite(cg, dir.file(name), name == std::string("cg.tif") ? Value::Map{{"bits", "float"}} : Value::Map{});
+        expectPixel(readBack(dir.file(name)), 1, 1, expected, name == std::string("cg.hdr") ? 0.01f : 1e-6f);
+    }
+}
+
+// Write checks what it will write when the graph is described, so `validate` sees it too.
+TEST(ColorRoundTrip, WriteProblemsShowBeforeRendering) {
+    GraphBuilder g;
+    g.add("plate", "Constant", {{"size", Value(Value::List{2, 2})}});
+    g.add("rg", "Shuffle", {{"in", "plate"}, {"channels", Value::map({{"R", Value("R")}, {"G", Value("G")}})}});
+    g.add("out", "Write", {{"in", "rg"}, {"file", "/nonexistent/rg.jpg"}});
+    Engine engine(g.build());
+    try {
+        engine.info("out");
+        FAIL() << "R and G alone went to a JPEG";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.nodeId(), "out");
+    }
+}
+
 }  // namespace

@@ -331,15 +331,17 @@ TEST_P(ColourConfigPipeline, ExrAutoWriteToIntegerFilesEncodesTheDisplayRole) {
     EXPECT_EQ(png16.attribute("oiio:ColorSpace"), c().displayReferred);
 }
 
-// ColorSpace's `from` defaults to the image's own space; a linear result stays as it is in a
-// float file, named in its colorSpace attribute; reading that file back keeps it in that space,
+// ColorSpace's `from` defaults to the image's own space; a linear result stays as it is in an EXR,
+// named in its colorSpace attribute (a float TIFF, which cannot name it, holds scene_linear, as
+// reading it back assumes); reading the EXR back keeps it in that space,
 // so writing it again changes no pixel, and an integer file made from it is encoded from that
 // space (not from scene_linear).
 TEST_P(ColourConfigPipeline, ColorSpaceToAnotherLinearSpaceIsKeptAndRoundTrips) {
     const Image other = read("other.exr");
     EXPECT_TRUE(sameFloats(other, convert(c().sceneLinear, c().otherLinear, linearValues()), "ColorSpace -> EXR"));
     EXPECT_EQ(other.attribute("colorSpace"), c().otherLinear);
-    EXPECT_TRUE(sameFloats(read("other_float.tif"), other.pixels, "ColorSpace -> float TIFF"));
+    EXPECT_TRUE(sameFloats(read("other_float.tif"), convert(c().otherLinear, c().sceneLinear, other.pixels),
+                           "ColorSpace -> float TIFF"));
 
     TempDir dir;
     const CliResult r = runCli(sceneJob(dir, "again.yaml",

@@ -259,6 +259,30 @@ std::string colorSpaceOf(const ImageInfo& info, const OCIO::Config& config) {
 
 // --- Files --------------------------------------------------------------------------------------
 
+namespace {
+
+// Chromaticities name primaries, not a colour space: the first linear space of the config with
+// these primaries and white, the working space first. Spaces the config cannot build (a LUT file
+// missing) are passed over: they are not what the file names.
+std::optional<std::string> spaceWithChromaticities(const OCIO::Config& config, const std::array<float, 8>& xy) {
+    std::vector<std::string> candidates = {workingColorSpace(config)};
+    for (int i = 0; i < config.getNumColorSpaces(); ++i) candidates.push_back(config.getColorSpaceNameByIndex(i));
+    for (const std::string& name : candidates) {
+        std::optional<std::array<float, 8>> known;
+        try {
+            known = knownChromaticities(config, name);
+        } catch (const Error&) {
+            continue;
+        }
+        bool same = known.has_value();
+        for (size_t i = 0; same && i < xy.size(); ++i) same = std::fabs((*known)[i] - xy[i]) < 1e-3f;
+        if (same) return name;
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
 FileColorSpace fileColorSpace(const OCIO::Config& config, const OIIO::ImageSpec& spec, const std::string& path,
                               const std::string& formatName) {
     // OIIO 2.4 reports every EXR as "Linear" whatever it holds: only filmcomp's own attribute
@@ -268,6 +292,10 @@ FileColorSpace fileColorSpace(const OCIO::Config& config, const OIIO::ImageSpec&
     for (const auto& [tag, reason] : {std::pair{stored, std::string("its ") + kExrColorSpaceAttribute + " attribute"},
                                       std::pair{oiioTag, std::string("its ") + kColorSpaceKey + " tag"}})
         if (!tag.empty() && config.getColorSpace(tag.c_str())) return {requireColorSpace(config, tag), reason};
+    std::array<float, 8> xy{};
+    if (spec.getattribute("chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), xy.data()))
+        if (std::optional<std::string> space = spaceWithChromaticities(config, xy))
+            return {*space, "its chromaticities"};
     // OIIO's generic names for what a file says (a PNG's gAMA 1.0 or sRGB chunk, Radiance HDR).
     const std::string generic = OIIO::Strutil::lower(oiioTag);
     if (generic == "linear") return {workingColorSpace(config), "its oiio:ColorSpace tag '" + oiioTag + "' (role scene_linear)"};

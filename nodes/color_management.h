@@ -79,7 +79,8 @@ inline constexpr const char* kDecodedFromKey = "filmcomp:decodedFrom";
 
 // The colour space a file's pixels are in when Read says `colorspace: auto`, and why: the name
 // the file stores (filmcomp's EXR `colorSpace` attribute, or OIIO's oiio:ColorSpace) when the
-// config knows it; else OIIO's generic tags ("linear" is the scene_linear role, "sRGB" the
+// config knows it; else an EXR's chromaticities when a linear space of the config has those
+// primaries (knownChromaticities); else OIIO's generic tags ("linear" is the scene_linear role, "sRGB" the
 // display-referred one); else a file rule of the config other than its default; else the
 // scene_linear role for float pixels and displayReferredColorSpace() for integer ones.
 struct FileColorSpace {

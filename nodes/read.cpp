@@ -197,7 +197,8 @@ NodeType readNodeType() {
          true, {}},
         {"colorspace", ParamKind::String, "auto",
          "colour space of the file, or auto: the name the file stores (filmcomp's EXR colorSpace "
-         "attribute, a PNG's oiio:ColorSpace text) when the config knows it; else the file's generic "
+         "attribute, a PNG's oiio:ColorSpace text) when the config knows it; else a linear space with an "
+         "EXR's chromaticities; else the file's generic "
          "tag (linear = role scene_linear, sRGB = the display-referred role); else a file rule of the "
          "config; else role scene_linear for float pixels and, for 8/16-bit files, the first of the "
          "roles matte_paint, texture_paint, color_picking that is not linear",

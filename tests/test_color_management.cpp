@@ -107,6 +107,23 @@ TEST(ColorPolicy, AutoReadsWhatTheFileSays) {
     EXPECT_THAT(why.reason, HasSubstr("display-referred role"));
 }
 
+// Another program's EXR that names its primaries but no colour space.
+TEST(ColorPolicy, AutoMatchesChromaticitiesToALinearSpace) {
+    auto withPrimaries = [](std::array<float, 8> xy) {
+        OIIO::ImageSpec spec = specOf(OIIO::TypeDesc::HALF, "Linear");
+        spec.attribute("chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), xy.data());
+        return fileColorSpace(*ocioConfig(), spec, "a.exr", "openexr");
+    };
+    const FileColorSpace ap1 = withPrimaries({0.713f, 0.293f, 0.165f, 0.830f, 0.128f, 0.044f, 0.32168f, 0.33767f});
+    EXPECT_EQ(ap1.name, "ACEScg");
+    EXPECT_EQ(ap1.reason, "its chromaticities");
+    EXPECT_EQ(withPrimaries({0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}).name, "linear");
+    // P3-D65: no space of the shipped config has these primaries.
+    const FileColorSpace p3 = withPrimaries({0.680f, 0.320f, 0.265f, 0.690f, 0.150f, 0.060f, 0.3127f, 0.3290f});
+    EXPECT_EQ(p3.name, "linear");
+    EXPECT_THAT(p3.reason, HasSubstr("role scene_linear"));
+}
+
 // An image at a known place with R, G, B unequal, so matrices are exercised, and alpha.
 const Rgb kColour = {0.25f, 0.5f, 0.125f};
 

@@ -639,10 +639,11 @@ NodeType writeNodeType() {
         {"compression", ParamKind::Enum, "zip", "EXR compression (EXR only)", false,
          kExrCompressions},
         {"colorspace", ParamKind::String, "auto",
-         "colour space of the file: auto = the image's own, except that linear light going to an "
-         "integer file (8 to 16 bits) is encoded to the config's display-referred space (sRGB in the "
-         "shipped config); data stays data, unchanged. Or an OCIO colour space to convert to (data "
-         "cannot be: say what colour it is with a ColorSpace node first)",
+         "colour space of the file: auto = the image's own when it is data or already encoded; linear "
+         "light stays as it is in EXR, becomes scene_linear in float TIFF and HDR (which cannot name "
+         "it), and in integer files (8 to 16 bits) is encoded as its Read decoded it (PNG) or else to "
+         "the config's display-referred space (sRGB in the shipped config). Or an OCIO colour space "
+         "to convert to (data cannot be: say what colour it is with a ColorSpace node first)",
          false, {}},
         {"display", ParamKind::String, "",
          "an OCIO display: the pixels go through its view transform instead of a colour space "

@@ -80,14 +80,18 @@ void writeExrFile(const std::string& path, const std::vector<float>& values,
 
 // --- Comparisons --------------------------------------------------------------------------------
 
+// Every test image is kWidth x kHeight RGB.
+::testing::AssertionResult sameShape(const Image& got, const std::string& what) {
+    if (got.width == kWidth && got.height == kHeight && got.channels == 3) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << what << ": " << got.width << "x" << got.height << " with " << got.channels
+                                         << " channels, expected " << kWidth << "x" << kHeight << " RGB";
+}
+
 // A float file against OCIO's answer: both ran OCIO's CPU ops, maybe optimised differently, so
 // a relative 2e-5 (any real colour-space mistake is thousands of times larger).
 ::testing::AssertionResult sameFloats(const Image& got, const std::vector<float>& expected,
                                       const std::string& what) {
-    if (got.width != kWidth || got.height != kHeight || got.channels != 3)
-        return ::testing::AssertionFailure() << what << ": " << got.width << "x" << got.height << " with "
-                                             << got.channels << " channels, expected " << kWidth << "x"
-                                             << kHeight << " RGB";
+    if (::testing::AssertionResult shape = sameShape(got, what); !shape) return shape;
     for (size_t i = 0; i < expected.size(); ++i) {
         const double tolerance = 2e-5 * std::max(1.0, std::fabs(double(expected[i])));
         if (!(std::fabs(double(got.pixels[i]) - double(expected[i])) <= tolerance))
@@ -102,10 +106,7 @@ void writeExrFile(const std::string& path, const std::vector<float>& values,
 // code of rounding plus the float tolerance.
 ::testing::AssertionResult sameCodes(const Image& got, const std::vector<float>& expected, double top,
                                      const std::string& what) {
-    if (got.width != kWidth || got.height != kHeight || got.channels != 3)
-        return ::testing::AssertionFailure() << what << ": " << got.width << "x" << got.height << " with "
-                                             << got.channels << " channels, expected " << kWidth << "x"
-                                             << kHeight << " RGB";
+    if (::testing::AssertionResult shape = sameShape(got, what); !shape) return shape;
     for (size_t i = 0; i < expected.size(); ++i) {
         const double want = std::clamp(double(expected[i]), 0.0, 1.0);
         if (!(std::fabs(double(got.pixels[i]) - want) <= 0.5 / top + 2e-5))

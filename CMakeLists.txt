@@ -52,13 +52,12 @@ target_link_libraries(filmcomp PRIVATE ${CMAKE_DL_LIBS})
 # build tree is laid out as an installed one: programs in bin/, the config in share/.
 configure_file(${CMAKE_SOURCE_DIR}/nodes/ocio/config.ocio
                ${CMAKE_BINARY_DIR}/share/filmcomp/ocio/config.ocio COPYONLY)
-set(FILMCOMP_LINK_LIBRARY filmcomp)
 
 file(GLOB FILMCOMP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/cli/*.cpp)
 add_executable(filmcomp_cli ${FILMCOMP_CLI_SOURCES})
 set_target_properties(filmcomp_cli PROPERTIES OUTPUT_NAME filmcomp)
 target_include_directories(filmcomp_cli PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(filmcomp_cli PRIVATE ${FILMCOMP_LINK_LIBRARY})
+target_link_libraries(filmcomp_cli PRIVATE filmcomp)
 # The program and the config it finds beside it (share/ next to bin/); the library, headers and
 # package files are not installed yet.
 include(GNUInstallDirs)
@@ -66,7 +65,7 @@ install(TARGETS filmcomp_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${CMAKE_SOURCE_DIR}/nodes/ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/filmcomp/ocio)
 
 add_executable(embed_example ${CMAKE_SOURCE_DIR}/examples/embed/embed.cpp)
-target_link_libraries(embed_example PRIVATE ${FILMCOMP_LINK_LIBRARY})
+target_link_libraries(embed_example PRIVATE filmcomp)
 
 if(FILMCOMP_BUILD_TESTS)
   enable_testing()
@@ -81,7 +80,7 @@ if(FILMCOMP_BUILD_TESTS)
   list(FILTER FILMCOMP_TEST_SOURCES EXCLUDE REGEX "/tests/(bench|fuzz|kernels)/")
   add_executable(filmcomp_tests ${FILMCOMP_TEST_SOURCES})
   target_include_directories(filmcomp_tests PRIVATE ${CMAKE_SOURCE_DIR})
-  target_link_libraries(filmcomp_tests PRIVATE ${FILMCOMP_LINK_LIBRARY} PkgConfig::OIIO GTest::gmock GTest::gtest_main)
+  target_link_libraries(filmcomp_tests PRIVATE filmcomp PkgConfig::OIIO GTest::gmock GTest::gtest_main)
   target_compile_definitions(filmcomp_tests PRIVATE
     FILMCOMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" FILMCOMP_CLI="$<TARGET_FILE:filmcomp_cli>")
   add_dependencies(filmcomp_tests filmcomp_cli)
@@ -105,6 +104,6 @@ if(FILMCOMP_BUILD_BENCHMARKS)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
-    target_link_libraries(${name} PRIVATE ${FILMCOMP_LINK_LIBRARY} PkgConfig::OIIO benchmark::benchmark)
+    target_link_libraries(${name} PRIVATE filmcomp PkgConfig::OIIO benchmark::benchmark)
   endforeach()
 endif()

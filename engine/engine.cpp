@@ -207,11 +207,16 @@ struct Engine::Impl {
             if (depth[size_t(item.node)] % kCheckpointDepth == 0) checkpoints.push_back({item.node, item.tx, item.ty});
             const Graph::Entry& en = entry(item.node);
             const Box2i box = tileBox(item.node, item.tx, item.ty);
+            // A tile computes holding each input tile once, however many of its slots read it
+            // (Merge in: a, b: a), so each is one use.
+            std::unordered_set<TileKey, TileKeyHash> inputs;
             for (size_t slot = 0; slot < en.inputs.size(); ++slot) {
                 const int src = en.inputs[slot];
                 if (src < 0) continue;
                 const Box2i need = en.node->inputRegion(slot, box);
-                forEachTile(src, need, [&](int tx, int ty) { stack.push_back({src, tx, ty}); });
+                forEachTile(src, need, [&](int tx, int ty) {
+                    if (inputs.insert(key(src, tx, ty)).second) stack.push_back({src, tx, ty});
+                });
             }
         }
     }
@@ -232,12 +237,12 @@ struct Engine::Impl {
         checkpoints.clear();
     }
 
-    TilePtr compute(int n, int tx, int ty);
+    TilePtr compute(int n, int tx, int ty, CacheEntry& slot);
 
     // Fetches a tile, computing it once however many threads ask; the caller releases it.
     std::pair<TilePtr, std::shared_ptr<CacheEntry>> fetch(int n, int tx, int ty) {
         std::shared_ptr<CacheEntry> e = cache.entry(key(n, tx, ty));
-        tbb::collaborative_call_once(e->once, [&] { e->tile = compute(n, tx, ty); });
+        tbb::collaborative_call_once(e->once, [&] { e->tile = compute(n, tx, ty, *e); });
         return {e->tile, e};
     }
 
@@ -276,7 +281,9 @@ struct Engine::Impl {
     }
 
     void endRender(Clock::time_point start, const std::vector<int>& neededNodes) {
-        cache.endRender();
+        const TileCache::Accounts accounts = cache.endRender();
+        stats.cachedBytes = accounts.heldBytes;
+        stats.unreleasedTileUses = accounts.unreleased;
         std::vector<char> isNeeded(graph->size(), 0);
         for (int n : neededNodes) isNeeded[size_t(n)] = 1;
         for (size_t i = 0; i < graph->size(); ++i) {
@@ -440,7 +447,7 @@ private:
 
 }  // namespace
 
-TilePtr Engine::Impl::compute(int n, int tx, int ty) {
+TilePtr Engine::Impl::compute(int n, int tx, int ty, CacheEntry& slot) {
     const Graph::Entry& en = entry(n);
     TileContextImpl ctx(*this, n, tx, ty);
     const int64_t start = threadCpuNanos();
@@ -450,7 +457,7 @@ TilePtr Engine::Impl::compute(int n, int tx, int ty) {
     c.tiles += 1;
     if (ctx.wasForwarded()) c.skipped += 1;
     TilePtr tile = ctx.result();
-    if (!ctx.wasForwarded()) cache.added(tile->bytes());
+    cache.added(slot, ctx.wasForwarded() ? 0 : tile->bytes());
     return tile;
 }
 

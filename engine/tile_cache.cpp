@@ -14,12 +14,6 @@ std::shared_ptr<CacheEntry> TileCache::entry(const TileKey& key) {
     return slot;
 }
 
-std::shared_ptr<CacheEntry> TileCache::findComputed(const TileKey& key) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto it = entries_.find(key);
-    return it != entries_.end() && it->second->tile ? it->second : nullptr;
-}
-
 void TileCache::release(const TileKey& key, const std::shared_ptr<CacheEntry>& entry) {
     if (entry->pendingUses.fetch_sub(1) > 1) return;
     std::lock_guard<std::mutex> lock(mutex_);
@@ -31,8 +25,9 @@ void TileCache::release(const TileKey& key, const std::shared_ptr<CacheEntry>& e
     evictOverBudget();
 }
 
-void TileCache::added(size_t bytes) {
+void TileCache::added(CacheEntry& entry, size_t bytes) {
     std::lock_guard<std::mutex> lock(mutex_);
+    entry.chargedBytes = bytes;
     heldBytes_ += bytes;
     evictOverBudget();
 }
@@ -40,17 +35,18 @@ void TileCache::added(size_t bytes) {
 void TileCache::evictOverBudget() {
     while (heldBytes_ > budget_ && !lru_.empty()) {
         auto it = entries_.find(lru_.front());
-        heldBytes_ -= std::min(heldBytes_, it->second->tile ? it->second->tile->bytes() : 0);
+        heldBytes_ -= it->second->chargedBytes;
         entries_.erase(it);
         lru_.pop_front();
     }
 }
 
-void TileCache::endRender() {
+TileCache::Accounts TileCache::endRender() {
     std::lock_guard<std::mutex> lock(mutex_);
+    Accounts accounts;
     for (auto it = entries_.begin(); it != entries_.end();) {
         CacheEntry& e = *it->second;
-        e.pendingUses = 0;
+        accounts.unreleased += e.pendingUses.exchange(0);
         if (!e.tile) {
             if (e.inLru) lru_.erase(e.lruPosition);
             it = entries_.erase(it);
@@ -63,6 +59,8 @@ void TileCache::endRender() {
         ++it;
     }
     evictOverBudget();
+    accounts.heldBytes = heldBytes_;
+    return accounts;
 }
 
 }  // namespace filmcomp::engine

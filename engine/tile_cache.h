@@ -39,6 +39,7 @@ struct CacheEntry {
     tbb::collaborative_once_flag once;
     TilePtr tile;                 // set inside `once`
     std::atomic<long> pendingUses{0};
+    size_t chargedBytes = 0;      // its part of the held bytes: 0 for a forwarded tile (shared memory)
     std::list<TileKey>::iterator lruPosition;
     bool inLru = false;
 };
@@ -50,14 +51,16 @@ public:
     // The entry for `key`, created when absent. Shared so that eviction cannot pull it away from
     // a thread that is using it.
     std::shared_ptr<CacheEntry> entry(const TileKey& key);
-    // Existing entry holding a computed tile, or nullptr.
-    std::shared_ptr<CacheEntry> findComputed(const TileKey& key);
     // Records that one pending use of a computed entry is done; unpinned entries join the LRU.
     void release(const TileKey& key, const std::shared_ptr<CacheEntry>& entry);
     // After a render (finished or failed): unpin everything, drop entries never computed.
-    void endRender();
-    // A newly computed tile of `bytes` now lives in the cache (forwarded tiles share memory: 0).
-    void added(size_t bytes);
+    struct Accounts {
+        size_t heldBytes = 0;     // tile memory kept for later renders
+        long long unreleased = 0;  // demanded uses nobody released: 0 unless the render failed
+    };
+    Accounts endRender();
+    // `entry` now holds a newly computed tile of `bytes` (forwarded tiles share memory: 0).
+    void added(CacheEntry& entry, size_t bytes);
 
 
 private:

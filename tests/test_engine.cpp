@@ -185,3 +185,51 @@ TEST(Engine, StatsListEveryNode) {
 }
 
 }  // namespace
+
+namespace {
+
+// One input feeding two slots is one use per consuming tile: after the render nothing stays
+// pinned, so the cache could free every tile as soon as its last consumer was done.
+TEST(Engine, EveryDemandedUseIsReleased) {
+    Scene s = sceneFromText(R"(filmcomp: 1
+nodes:
+  - {id: src, type: Checkerboard, size: [200, 100], square: 10}
+  - {id: self, type: Merge, in: src, b: src, operation: plus}
+  - {id: film, type: ToFilmSpace, in: self}
+  - {id: blur, type: Defocus, in: film, size: 9}
+  - {id: back, type: FromFilmSpace, in: blur}
+)");
+    RenderOptions o;
+    o.tileSize = 32;
+    for (const char* id : {"self", "back"}) {
+        Engine engine(s.graph, o);
+        engine.render(id);
+        EXPECT_EQ(engine.stats().unreleasedTileUses, 0) << id;
+    }
+}
+
+// A forwarded tile shares its input's memory and is charged nothing; evicting it must not take
+// its input's bytes off the account, or the cache would hold more than its budget.
+TEST(Engine, CacheAccountsMatchWhatItHolds) {
+    Scene s = sceneFromText(R"(filmcomp: 1
+nodes:
+  - {id: src, type: Constant, size: [256, 64], color: [0.1, 0.2, 0.3, 1]}
+  - {id: same, type: ColorSpace, in: src, to: linear}
+)");
+    RenderOptions o;
+    o.tileSize = 32;
+    o.threads = 1;
+    const size_t tileBytes = 32 * 32 * 4 * sizeof(float);
+    o.cacheBytes = 3 * tileBytes;
+    Engine engine(s.graph, o);
+    engine.render("same");
+    EXPECT_EQ(engine.stats().nodes.at("same").skippedTiles, 16);
+    const size_t held = engine.stats().cachedBytes;
+    EXPECT_LE(held, o.cacheBytes);
+    // The source tiles still cached are those a second render does not compute again.
+    engine.render("src");
+    const long long kept = 16 - engine.stats().nodes.at("src").tiles;
+    EXPECT_EQ(held, size_t(kept) * tileBytes);
+}
+
+}  // namespace

@@ -35,6 +35,10 @@ struct NodeStats {
 struct RenderStats {
     std::map<std::string, NodeStats> nodes;  // every node of the graph, needed or not
     double seconds = 0;
+    size_t cachedBytes = 0;  // tile memory kept for later renders (at most RenderOptions::cacheBytes)
+    // Tile uses the demand pass counted that no consumer released: 0 after a render that finished,
+    // which is how tests see that every tile was unpinned as soon as its last consumer was done.
+    long long unreleasedTileUses = 0;
 };
 
 class Engine {

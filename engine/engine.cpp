@@ -208,14 +208,15 @@ struct Engine::Impl {
             const Graph::Entry& en = entry(item.node);
             const Box2i box = tileBox(item.node, item.tx, item.ty);
             // A tile computes holding each input tile once, however many of its slots read it
-            // (Merge in: a, b: a), so each is one use.
+            // (Merge in: a, b: a), so each is one use. One slot's tiles are distinct already.
+            const bool slotsMayShare = en.inputs.size() > 1;
             std::unordered_set<TileKey, TileKeyHash> inputs;
             for (size_t slot = 0; slot < en.inputs.size(); ++slot) {
                 const int src = en.inputs[slot];
                 if (src < 0) continue;
                 const Box2i need = en.node->inputRegion(slot, box);
                 forEachTile(src, need, [&](int tx, int ty) {
-                    if (inputs.insert(key(src, tx, ty)).second) stack.push_back({src, tx, ty});
+                    if (!slotsMayShare || inputs.insert(key(src, tx, ty)).second) stack.push_back({src, tx, ty});
                 });
             }
         }

@@ -45,18 +45,17 @@ public:
         bands_.clear();
         toGraph_.reset();
         const ImageFile file(path_);
-        const ImageInfo now = describe(file);
         const ImageInfo& promised = ctx.outputInfo();
-        if (now.dataWindow != promised.dataWindow || now.channels != promised.channels) fail(changedOnDisk());
+        requireLayout(file, promised.dataWindow, promised.channels);
         for (const std::string& skipped : file.skipped()) ctx.note(skipped);
         // What `auto` decided is the first thing to check when colours look wrong.
         const std::string& fileSpace = promised.metadata.at(kFileColorSpaceKey);
         const std::string& imageSpace = promised.metadata.at(kColorSpaceKey);
         ctx.note("colour space '" + fileSpace + "' (" + promised.metadata.at(kReasonKey) + ")" +
                  (fileSpace == imageSpace ? ", kept" : ", converted to '" + imageSpace + "'"));
-        window_ = now.dataWindow;
-        channels_ = now.channels;
-        colorChannels_ = ColorChannels::of(now);
+        window_ = promised.dataWindow;
+        channels_ = promised.channels;
+        colorChannels_ = ColorChannels::of(promised);
         // Formats read front to back (PNG, JPEG...) would be decoded again from the top for every
         // band asked for out of order: they are decoded whole, as one band.
         wholeFile_ = !file.rowsReadInAnyOrder();
@@ -95,7 +94,11 @@ public:
     }
 
 private:
-    std::string changedOnDisk() const { return "'" + path_ + "' changed on disk during the render"; }
+    // The file must still have the windows and channels info() promised.
+    void requireLayout(const ImageFile& file, const Box2i& window, const std::vector<std::string>& channels) const {
+        if (dataWindowOf(file.spec()) != window || file.channels() != channels)
+            fail("'" + path_ + "' changed on disk during the render");
+    }
 
     // Only the name is checked here: under "auto" the colour space depends on the file, which
     // need not exist before the render.
@@ -144,7 +147,7 @@ private:
     // Rows `rows` of the file in float, colour decoded and alpha associated.
     ImageBuffer decode(const Box2i& rows) const {
         const ImageFile file(path_);
-        if (dataWindowOf(file.spec()) != window_ || file.channels() != channels_) fail(changedOnDisk());
+        requireLayout(file, window_, channels_);
         ImageBuffer pixels = allocate(rows, int(channels_.size()));
         file.readRows(rows.y0, rows.y1, pixels.data());
         // Colour is decoded before alpha is associated: unassociated colour is what the file's

@@ -49,16 +49,6 @@ fs::path moduleDirectory() {
 
 using Rgb = std::array<float, 3>;
 
-
-OCIO::ConstCPUProcessorRcPtr processor(const OCIO::Config& config, const std::string& from, const std::string& to) {
-    try {
-        return config.getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
-    } catch (const OCIO::Exception& e) {
-        throw Error("cannot convert colour space '" + from + "' to '" + to + "' with " + configLabel(config) + ": " +
-                    e.what());
-    }
-}
-
 Rgb applied(const OCIO::ConstCPUProcessorRcPtr& cpu, Rgb rgb) {
     cpu->applyRGB(rgb.data());
     return rgb;
@@ -216,6 +206,16 @@ std::string requireColorSpace(const OCIO::Config& config, const std::string& nam
     throw Error("unknown colour space '" + name + "' in " + configLabel(config) + " (known: " + OIIO::Strutil::join(known, ", ") + ")");
 }
 
+OCIO::ConstCPUProcessorRcPtr colorSpaceProcessor(const OCIO::Config& config, const std::string& from,
+                                                 const std::string& to) {
+    try {
+        return config.getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
+    } catch (const OCIO::Exception& e) {
+        throw Error("cannot convert colour space '" + from + "' to '" + to + "' with " + configLabel(config) + ": " +
+                    e.what());
+    }
+}
+
 bool isDataColorSpace(const OCIO::Config& config, const std::string& name) {
     const OCIO::ConstColorSpaceRcPtr space = config.getColorSpace(name.c_str());
     return space && space->isData();
@@ -223,7 +223,7 @@ bool isDataColorSpace(const OCIO::Config& config, const std::string& name) {
 
 bool isLinearColorSpace(const OCIO::Config& config, const std::string& name) {
     if (isDataColorSpace(config, name)) return false;
-    const OCIO::ConstCPUProcessorRcPtr cpu = processor(config, requireColorSpace(config, name), workingColorSpace(config));
+    const OCIO::ConstCPUProcessorRcPtr cpu = colorSpaceProcessor(config, requireColorSpace(config, name), workingColorSpace(config));
     if (cpu->isNoOp()) return true;
     // A linear map sends 0 to 0, sums to sums and scales to scales. The samples are unequal in
     // R, G, B (so a matrix is exercised), span toe to highlights, and a transfer curve or log
@@ -333,7 +333,7 @@ std::optional<std::array<float, 8>> knownChromaticities(const OCIO::Config& conf
     // The conversion to ACES2065-1 of unit R, G, B gives the columns of the space's matrix to
     // AP0, hence to XYZ under the ACES white; a published gamut matches when its own matrix,
     // adapted to that white, is the same.
-    const OCIO::ConstCPUProcessorRcPtr cpu = processor(config, requireColorSpace(config, name), interchange->getName());
+    const OCIO::ConstCPUProcessorRcPtr cpu = colorSpaceProcessor(config, requireColorSpace(config, name), interchange->getName());
     Matrix toAp0{};
     for (int c = 0; c < 3; ++c) {
         Rgb unit{};

@@ -48,6 +48,11 @@ std::string requireColorSpace(const OCIO::Config& config, const std::string& nam
 
 bool isDataColorSpace(const OCIO::Config& config, const std::string& name);
 
+// OCIO's CPU processor from colour space `from` to `to`; throws Error naming both and the config
+// when OCIO cannot build it (a LUT file missing, say).
+OCIO::ConstCPUProcessorRcPtr colorSpaceProcessor(const OCIO::Config& config, const std::string& from,
+                                                 const std::string& to);
+
 // True when converting `name` to the scene_linear role is a linear map (a matrix, or nothing):
 // the space holds linear light, so it may flow through the graph and be written to float files
 // as it is. Found by probing the conversion, since OCIO 2.1 cannot say so itself. Data spaces are

@@ -31,10 +31,7 @@ ColorTransform::ColorTransform(const std::string& from, const std::string& to,
     if (source != target && isDataColorSpace(*config, source) && !isDataColorSpace(*config, target))
         throw Error("'" + source + "' is a data colour space (non-colour values), which is never converted to '" +
                     target + "'");
-    OCIO::ColorSpaceTransformRcPtr transform = OCIO::ColorSpaceTransform::Create();
-    transform->setSrc(source.c_str());
-    transform->setDst(target.c_str());
-    build(config, transform, "cannot convert colour space '" + source + "' to '" + target + "'");
+    cpu_ = colorSpaceProcessor(*config, source, target);
 }
 
 ColorTransform::ColorTransform(const std::string& from, const DisplayView& displayView,
@@ -47,16 +44,11 @@ ColorTransform::ColorTransform(const std::string& from, const DisplayView& displ
     transform->setSrc(source.c_str());
     transform->setDisplay(resolved.display.c_str());
     transform->setView(resolved.view.c_str());
-    build(config, transform,
-          "cannot show colour space '" + source + "' on display '" + resolved.display + "', view '" + resolved.view + "'");
-}
-
-void ColorTransform::build(const OCIO::ConstConfigRcPtr& config, const OCIO::ConstTransformRcPtr& transform,
-                           const std::string& what) {
     try {
         cpu_ = config->getProcessor(transform)->getDefaultCPUProcessor();
     } catch (const OCIO::Exception& e) {
-        throw Error(what + ": " + e.what());
+        throw Error("cannot show colour space '" + source + "' on display '" + resolved.display + "', view '" +
+                    resolved.view + "': " + e.what());
     }
 }
 

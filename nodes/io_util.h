@@ -42,8 +42,6 @@ public:
     void apply(ImageBuffer& pixels, const ColorChannels& channels) const;
 
 private:
-    void build(const OCIO::ConstConfigRcPtr& config, const OCIO::ConstTransformRcPtr& transform,
-               const std::string& what);
     OCIO::ConstCPUProcessorRcPtr cpu_;
 };
 

@@ -41,13 +41,13 @@ int64_t threadCpuNanos() {
     return int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
 }
 
-int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
-
 // Runs node code, turning whatever it throws into an Error that names the node.
 template <class Fn>
 auto attributed(const Graph::Entry& entry, Fn fn) {
     try {
         return fn();
+    } catch (const Cancelled&) {
+        throw;  // the render's, not the node's
     } catch (const Error& e) {
         throw e.withContext(entry.decl.id, entry.decl.where);
     } catch (const std::bad_alloc&) {
@@ -78,33 +78,89 @@ struct NodeCounters {
     }
 };
 
+// A node's input slots as its contexts resolve them: the index of the source node, or -1.
+class InputSlots {
+public:
+    explicit InputSlots(const Graph::Entry& entry) : entry_(entry) {}
+    int source(size_t slot) const { return slot < entry_.inputs.size() ? entry_.inputs[slot] : -1; }
+    int checked(size_t slot) const {
+        const int src = source(slot);
+        if (src < 0) throw Error("input slot " + std::to_string(slot) + " is not connected");
+        return src;
+    }
+
+private:
+    const Graph::Entry& entry_;
+};
+
+// A node's plan for the render, made once however many threads ask for it first.
+struct PlanSlot {
+    tbb::collaborative_once_flag once;
+    PlanPtr plan;
+};
+
+const PlanPtr& emptyPlan() {
+    static const PlanPtr plan = std::make_shared<const Plan>();
+    return plan;
+}
+
 }  // namespace
 
 struct Engine::Impl {
     struct TileRef { int node, tx, ty; };
 
+    // One demand pass and the fetches it counted. The pins it takes are given back as the tiles
+    // are used, and whatever is left when it ends (a tile another render computed first, a
+    // failed render) is given back then.
+    struct Request {
+        struct Pin {
+            std::shared_ptr<CacheEntry> entry;
+            std::atomic<long> uses{0};
+        };
+        explicit Request(Impl& e) : engine(e) {}
+        ~Request() {
+            for (auto& [k, pin] : pins) {
+                const long left = pin.uses.load();
+                if (left > 0) engine.cache.unpin(k, pin.entry, left);
+                engine.unreleasedUses += left;
+            }
+        }
+        Request(const Request&) = delete;
+        Request& operator=(const Request&) = delete;
+
+        Impl& engine;
+        // Filled by the demand pass only; while tiles are computed it is only read.
+        std::unordered_map<TileKey, Pin, TileKeyHash> pins;
+        std::vector<TileRef> checkpoints;  // found by the demand pass, not yet computed
+    };
+
     std::shared_ptr<const Graph> graph;
     RenderOptions options;
-    TileCache cache;
+    std::shared_ptr<Cache> cacheOwner;
+    TileCache& cache;
     tbb::task_arena arena;
-    std::vector<std::optional<ImageInfo>> infos;
-    std::vector<char> prepared;
-    std::vector<std::vector<std::string>> notes;  // from prepare(), kept for later renders
     std::unique_ptr<NodeCounters[]> counters;
     std::vector<int> depth;  // 1 + the longest chain of inputs above the node
-    std::vector<TileRef> checkpoints;  // found by the latest demand pass, not yet computed
     RenderStats stats;
+
+    // Per render: images are described, keyed and planned again each time, since files and
+    // settings may have changed.
+    std::vector<std::optional<ImageInfo>> infos;
+    std::vector<uint64_t> keys;
+    std::unique_ptr<PlanSlot[]> plans;
+    std::vector<std::vector<std::string>> notes;  // from prepare()
+    std::atomic<long long> unreleasedUses{0};
 
     Impl(std::shared_ptr<const Graph> g, RenderOptions o)
         : graph(std::move(g)),
           options(std::move(o)),
-          cache(options.cacheBytes),
+          cacheOwner(options.cache ? options.cache : Cache::process()),
+          cache(cacheOwner->impl().tiles),
           arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic),
-          infos(graph->size()),
-          prepared(graph->size(), 0),
-          notes(graph->size()),
           counters(new NodeCounters[graph->size()]),
-          depth(graph->size(), 1) {
+          depth(graph->size(), 1),
+          infos(graph->size()),
+          notes(graph->size()) {
         if (options.tileSize < 1) throw Error("tile size must be positive");
         for (int n : graph->topologicalOrder())
             for (int src : entry(n).inputs)
@@ -112,6 +168,10 @@ struct Engine::Impl {
     }
 
     const Graph::Entry& entry(int n) const { return graph->entry(size_t(n)); }
+
+    void checkCancelled() const {
+        if (options.cancel && options.cancel->cancelled()) throw Cancelled();
+    }
 
     // Inputs are described first by an explicit depth-first walk that stops at described nodes,
     // not by recursion: a chain of any length describes itself with a flat stack, each node once.
@@ -170,27 +230,29 @@ struct Engine::Impl {
         return order;
     }
 
-    Box2i tileBox(int n, int tx, int ty) {
+    Box2i tileBox(int n, int tx, int ty) const {
         const int t = options.tileSize;
-        return intersect(Box2i{tx * t, ty * t, (tx + 1) * t, (ty + 1) * t}, info(n).dataWindow);
+        return intersect(Box2i{tx * t, ty * t, (tx + 1) * t, (ty + 1) * t}, infos[size_t(n)]->dataWindow);
     }
 
     template <class Fn>
-    void forEachTile(int n, const Box2i& region, Fn fn) {
-        const Box2i clip = intersect(region, info(n).dataWindow);
+    void forEachTile(int n, const Box2i& region, Fn fn) const {
+        const Box2i clip = intersect(region, infos[size_t(n)]->dataWindow);
         if (clip.empty()) return;
         const int t = options.tileSize;
         for (int ty = floorDiv(clip.y0, t); ty * t < clip.y1; ++ty)
             for (int tx = floorDiv(clip.x0, t); tx * t < clip.x1; ++tx) fn(tx, ty);
     }
 
-    TileKey key(int n, int tx, int ty) const { return {entry(n).hash, tx, ty}; }
+    TileKey key(int n, int tx, int ty) const { return {keys[size_t(n)], tx, ty}; }
+
+    // The node's plan for this render, made by its prepare() the first time it is asked for.
+    const Plan& plan(int n);
 
     // The demand pass: counts how often each tile will be fetched by the requests, so that the
-    // cache keeps it exactly until its last consumer has read it. Tiles already cached are not
-    // expanded: their inputs will not be needed.
-    void demand(const std::vector<std::pair<int, Box2i>>& requests) {
-        std::unordered_set<TileKey, TileKeyHash> expanded;
+    // cache keeps it exactly until its last consumer has read it. Tiles already computed are
+    // not expanded: their inputs will not be needed (nor their nodes' plans).
+    void demand(Request& r, const std::vector<std::pair<int, Box2i>>& requests) {
         std::vector<TileRef> stack;
         // Not a structured binding: C++17 lambdas cannot capture those (clang rejects it).
         for (const auto& request : requests) {
@@ -198,15 +260,29 @@ struct Engine::Impl {
             forEachTile(n, request.second, [&](int tx, int ty) { stack.push_back({n, tx, ty}); });
         }
         while (!stack.empty()) {
+            checkCancelled();
             const TileRef item = stack.back();
             stack.pop_back();
             const TileKey k = key(item.node, item.tx, item.ty);
-            std::shared_ptr<CacheEntry> e = cache.entry(k);
-            e->pendingUses.fetch_add(1);
-            if (!expanded.insert(k).second || e->tile) continue;
-            if (depth[size_t(item.node)] % kCheckpointDepth == 0) checkpoints.push_back({item.node, item.tx, item.ty});
+            auto [it, first] = r.pins.try_emplace(k);
+            Request::Pin& pin = it->second;
+            if (first) pin.entry = cache.pin(k, 1);
+            else pin.entry->pendingUses.fetch_add(1);
+            pin.uses.fetch_add(1);
+            if (!first || pin.entry->computed.load()) continue;
+            if (depth[size_t(item.node)] % kCheckpointDepth == 0) r.checkpoints.push_back(item);
             const Graph::Entry& en = entry(item.node);
+            const Plan& p = plan(item.node);
             const Box2i box = tileBox(item.node, item.tx, item.ty);
+            // A tile that is its input's pulls that input tile alone.
+            const int same = attributed(en, [&] {
+                const int slot = en.node->identityInput(box, p);
+                return slot < 0 ? -1 : InputSlots(en).checked(size_t(slot));
+            });
+            if (same >= 0) {
+                stack.push_back({same, item.tx, item.ty});
+                continue;
+            }
             // A tile computes holding each input tile once, however many of its slots read it
             // (Merge in: a, b: a), so each is one use. One slot's tiles are distinct already.
             const bool slotsMayShare = en.inputs.size() > 1;
@@ -214,7 +290,7 @@ struct Engine::Impl {
             for (size_t slot = 0; slot < en.inputs.size(); ++slot) {
                 const int src = en.inputs[slot];
                 if (src < 0) continue;
-                const Box2i need = en.node->inputRegion(slot, box);
+                const Box2i need = attributed(en, [&] { return en.node->inputRegion(slot, box, p); });
                 forEachTile(src, need, [&](int tx, int ty) {
                     if (!slotsMayShare || inputs.insert(key(src, tx, ty)).second) stack.push_back({src, tx, ty});
                 });
@@ -224,67 +300,100 @@ struct Engine::Impl {
 
     // Computes the checkpoint tiles the demand pass found, shallowest first. They stay pinned by
     // the uses the demand pass counted, which their consumers release.
-    void computeCheckpoints() {
-        std::stable_sort(checkpoints.begin(), checkpoints.end(),
+    void computeCheckpoints(Request& r) {
+        std::vector<TileRef>& points = r.checkpoints;
+        std::stable_sort(points.begin(), points.end(),
                          [&](const TileRef& a, const TileRef& b) { return depth[size_t(a.node)] < depth[size_t(b.node)]; });
-        for (size_t first = 0; first < checkpoints.size();) {
+        for (size_t first = 0; first < points.size();) {
             size_t last = first;
-            while (last < checkpoints.size() && depth[size_t(checkpoints[last].node)] == depth[size_t(checkpoints[first].node)])
-                ++last;
+            while (last < points.size() && depth[size_t(points[last].node)] == depth[size_t(points[first].node)]) ++last;
             // Not released: the pin is the consumers' use, counted by the demand pass.
-            tbb::parallel_for(first, last, [&](size_t i) { fetch(checkpoints[i].node, checkpoints[i].tx, checkpoints[i].ty); });
+            tbb::parallel_for(first, last, [&](size_t i) { fetch(r, points[i].node, points[i].tx, points[i].ty); });
             first = last;
         }
-        checkpoints.clear();
+        points.clear();
     }
 
-    TilePtr compute(int n, int tx, int ty, CacheEntry& slot);
+    TilePtr compute(Request& r, int n, int tx, int ty, CacheEntry& slot);
 
-    // Fetches a tile, computing it once however many threads ask; the caller releases it.
-    std::pair<TilePtr, std::shared_ptr<CacheEntry>> fetch(int n, int tx, int ty) {
-        std::shared_ptr<CacheEntry> e = cache.entry(key(n, tx, ty));
-        tbb::collaborative_call_once(e->once, [&] { e->tile = compute(n, tx, ty, *e); });
-        return {e->tile, e};
+    // Fetches a tile, computing it once however many threads (of any render) ask; the caller
+    // releases it.
+    TilePtr fetch(Request& r, int n, int tx, int ty) {
+        const TileKey k = key(n, tx, ty);
+        auto it = r.pins.find(k);
+        if (it == r.pins.end()) {
+            // Not demanded (cannot happen while inputRegion() and compute() agree): pinned just
+            // for this use.
+            std::shared_ptr<CacheEntry> e = cache.pin(k, 1);
+            TilePtr tile = fetchEntry(r, n, tx, ty, *e);
+            cache.unpin(k, e, 1);
+            return tile;
+        }
+        return fetchEntry(r, n, tx, ty, *it->second.entry);
+    }
+
+    TilePtr fetchEntry(Request& r, int n, int tx, int ty, CacheEntry& e) {
+        tbb::collaborative_call_once(e.once, [&] {
+            e.tile = compute(r, n, tx, ty, e);
+            e.computed.store(true);
+        });
+        return e.tile;
+    }
+
+    // One use of a tile the request demanded is done.
+    void release(Request& r, const TileKey& k) {
+        auto it = r.pins.find(k);
+        if (it == r.pins.end()) return;
+        Request::Pin& pin = it->second;
+        if (pin.uses.fetch_sub(1) <= 0) {
+            pin.uses.fetch_add(1);  // more fetches than demanded: nothing of ours to give back
+            return;
+        }
+        cache.unpin(k, pin.entry, 1);
     }
 
     // Pixels of node n over `region` (zeros outside its data window): tiles fetched in parallel.
-    ImageBuffer gather(int n, const Box2i& region, const std::function<void()>& tileDone = {}) {
-        ImageBuffer out(region, int(info(n).channels.size()));
+    ImageBuffer gather(Request& r, int n, const Box2i& region, const std::function<void()>& tileDone = {}) {
+        ImageBuffer out(region, int(infos[size_t(n)]->channels.size()));
         std::vector<std::pair<int, int>> tiles;
         forEachTile(n, region, [&](int tx, int ty) { tiles.emplace_back(tx, ty); });
         tbb::parallel_for(size_t(0), tiles.size(), [&](size_t i) {
-            auto [tile, e] = fetch(n, tiles[i].first, tiles[i].second);
-            out.copyFrom(*tile);
-            cache.release(key(n, tiles[i].first, tiles[i].second), e);
+            checkCancelled();
+            out.copyFrom(*fetch(r, n, tiles[i].first, tiles[i].second));
+            release(r, key(n, tiles[i].first, tiles[i].second));
             if (tileDone) tileDone();
         });
         return out;
     }
 
-    // A complete request: demand, then gather. Used for outputs and for prepare()'s analysis.
+    // A complete request: demand, then gather. For Engine::render and for prepare()'s analysis.
     ImageBuffer request(int n, const Box2i& region, const std::function<void()>& tileDone = {}) {
-        prepareAll(needed({n}));
-        demand({{n, region}});
-        computeCheckpoints();
-        return gather(n, region, tileDone);
+        Request r(*this);
+        demand(r, {{n, region}});
+        computeCheckpoints(r);
+        return gather(r, n, region, tileDone);
     }
 
-    void prepareAll(const std::vector<int>& order);
-
-    void beginRender() {
+    void beginRender(const std::vector<int>& order) {
         for (size_t i = 0; i < graph->size(); ++i) {
             counters[i].tiles = 0;
             counters[i].skipped = 0;
             counters[i].nanos = 0;
             counters[i].events.clear();
+            infos[i].reset();
+            notes[i].clear();
         }
         stats = RenderStats{};
+        unreleasedUses = 0;
+        plans.reset(new PlanSlot[graph->size()]);
+        for (int n : order) info(n);
+        keys = graph->renderKeys(order, options.settings, options.tileSize);
     }
 
     void endRender(Clock::time_point start, const std::vector<int>& neededNodes) {
-        const TileCache::Accounts accounts = cache.endRender();
-        stats.cachedBytes = accounts.heldBytes;
-        stats.unreleasedTileUses = accounts.unreleased;
+        plans.reset();  // per-render state (decoded bands, stain banks) goes with the render
+        stats.cachedBytes = cache.heldBytes();
+        stats.unreleasedTileUses = unreleasedUses;
         std::vector<char> isNeeded(graph->size(), 0);
         for (int n : neededNodes) isNeeded[size_t(n)] = 1;
         for (size_t i = 0; i < graph->size(); ++i) {
@@ -302,10 +411,12 @@ struct Engine::Impl {
     template <class Fn>
     void rendering(const std::vector<int>& roots, Fn fn) {
         const auto start = Clock::now();
-        beginRender();
         const std::vector<int> order = needed(roots);
         try {
-            arena.execute([&] { fn(); });
+            arena.execute([&] {
+                beginRender(order);
+                fn();
+            });
         } catch (...) {
             endRender(start, order);
             throw;
@@ -327,27 +438,12 @@ struct Engine::Impl {
 
 namespace {
 
-// A node's input slots as its contexts resolve them: the index of the source node, or -1.
-class InputSlots {
-public:
-    explicit InputSlots(const Graph::Entry& entry) : entry_(entry) {}
-    int source(size_t slot) const { return slot < entry_.inputs.size() ? entry_.inputs[slot] : -1; }
-    int checked(size_t slot) const {
-        const int src = source(slot);
-        if (src < 0) throw Error("input slot " + std::to_string(slot) + " is not connected");
-        return src;
-    }
-
-private:
-    const Graph::Entry& entry_;
-};
-
 class PrepareContextImpl final : public PrepareContext, private InputSlots {
 public:
     PrepareContextImpl(Engine::Impl& engine, int node) : InputSlots(engine.entry(node)), engine_(engine), node_(node) {}
     bool hasInput(size_t slot) const override { return source(slot) >= 0; }
-    const ImageInfo& inputInfo(size_t slot) const override { return engine_.info(checked(slot)); }
-    const ImageInfo& outputInfo() const override { return engine_.info(node_); }
+    const ImageInfo& inputInfo(size_t slot) const override { return *engine_.infos[size_t(checked(slot))]; }
+    const ImageInfo& outputInfo() const override { return *engine_.infos[size_t(node_)]; }
     const RenderSettings& settings() const override { return engine_.options.settings; }
     ImageBuffer input(size_t slot, const Box2i& region) override {
         const int64_t start = threadCpuNanos();
@@ -357,6 +453,7 @@ public:
     }
     int64_t waitedNanos() const { return waitedNanos_; }
     void note(const std::string& text) override { engine_.notes[size_t(node_)].push_back(text); }
+    void checkCancelled() const override { engine_.checkCancelled(); }
 
 private:
     Engine::Impl& engine_;
@@ -368,20 +465,21 @@ private:
 // released when it ends, so demand counts match fetches exactly.
 class TileContextImpl final : public TileContext, private InputSlots {
 public:
-    TileContextImpl(Engine::Impl& engine, int node, int tx, int ty)
-        : InputSlots(engine.entry(node)), engine_(engine), node_(node), tx_(tx), ty_(ty), tile_(engine.tileBox(node, tx, ty)) {}
+    TileContextImpl(Engine::Impl& engine, Engine::Impl::Request& request, int node, int tx, int ty)
+        : InputSlots(engine.entry(node)), engine_(engine), request_(request), node_(node), tx_(tx), ty_(ty),
+          tile_(engine.tileBox(node, tx, ty)) {}
     ~TileContextImpl() override {
-        for (auto& [k, held] : held_) engine_.cache.release(k, held.second);
+        for (auto& held : held_) engine_.release(request_, held.first);
     }
 
     const Box2i& tile() const override { return tile_; }
     bool hasInput(size_t slot) const override { return source(slot) >= 0; }
-    const ImageInfo& inputInfo(size_t slot) const override { return engine_.info(checked(slot)); }
-    const ImageInfo& outputInfo() const override { return engine_.info(node_); }
+    const ImageInfo& inputInfo(size_t slot) const override { return *engine_.infos[size_t(checked(slot))]; }
+    const ImageInfo& outputInfo() const override { return *engine_.infos[size_t(node_)]; }
 
     ImageBuffer input(size_t slot, const Box2i& region) override {
         const int src = checked(slot);
-        ImageBuffer out(region, int(engine_.info(src).channels.size()));
+        ImageBuffer out(region, int(inputInfo(slot).channels.size()));
         std::vector<std::pair<int, int>> tiles;
         engine_.forEachTile(src, region, [&](int tx, int ty) { tiles.emplace_back(tx, ty); });
         std::vector<TilePtr> got(tiles.size());
@@ -395,24 +493,24 @@ public:
     }
 
     ImageBuffer& output() override {
-        if (!output_) output_.emplace(tile_, int(engine_.info(node_).channels.size()));
+        if (!output_) output_.emplace(tile_, int(outputInfo().channels.size()));
         return *output_;
     }
 
     void forwardInput(size_t slot) override {
-        const int src = checked(slot);
-        const ImageInfo& in = engine_.info(src);
-        const ImageInfo& out = engine_.info(node_);
+        const ImageInfo& in = inputInfo(slot);
+        const ImageInfo& out = outputInfo();
         if (in.channels != out.channels || in.dataWindow != out.dataWindow)
             throw Error("internal: forwardInput needs the same channels and data window as the input");
         const int64_t start = threadCpuNanos();
-        forwarded_ = hold(src, {tx_, ty_});
+        forwarded_ = hold(checked(slot), {tx_, ty_});
         waitedNanos_ += threadCpuNanos() - start;
     }
 
     void count(const std::string& event, long long n) override {
         if (n != 0) engine_.counters[size_t(node_)].add(event, n);
     }
+    void checkCancelled() const override { engine_.checkCancelled(); }
 
     TilePtr result() {
         if (forwarded_) return forwarded_;
@@ -427,32 +525,63 @@ private:
         {
             std::lock_guard<std::mutex> lock(mutex_);
             auto it = held_.find(k);
-            if (it != held_.end()) return it->second.first;
+            if (it != held_.end()) return it->second;
         }
-        auto fetched = engine_.fetch(src, t.first, t.second);
+        TilePtr fetched = engine_.fetch(request_, src, t.first, t.second);
         std::lock_guard<std::mutex> lock(mutex_);
         auto [it, inserted] = held_.emplace(k, fetched);
-        if (!inserted) engine_.cache.release(k, fetched.second);  // another thread of ours got it
-        return it->second.first;
+        if (!inserted) engine_.release(request_, k);  // another thread of ours got it
+        return it->second;
     }
 
     Engine::Impl& engine_;
+    Engine::Impl::Request& request_;
     int node_, tx_, ty_;
     Box2i tile_;
     std::optional<ImageBuffer> output_;
     TilePtr forwarded_;
     std::mutex mutex_;
-    std::unordered_map<TileKey, std::pair<TilePtr, std::shared_ptr<CacheEntry>>, TileKeyHash> held_;
+    std::unordered_map<TileKey, TilePtr, TileKeyHash> held_;
     std::atomic<int64_t> waitedNanos_{0};
+};
+
+class OutputContextImpl final : public OutputContext {
+public:
+    OutputContextImpl(const Engine::Impl& engine, int node) : engine_(engine), node_(node) {}
+    const ImageInfo& info() const override { return *engine_.infos[size_t(node_)]; }
+    bool cancelled() const override { return engine_.options.cancel && engine_.options.cancel->cancelled(); }
+
+private:
+    const Engine::Impl& engine_;
+    int node_;
 };
 
 }  // namespace
 
-TilePtr Engine::Impl::compute(int n, int tx, int ty, CacheEntry& slot) {
+const Plan& Engine::Impl::plan(int n) {
+    PlanSlot& slot = plans[size_t(n)];
+    tbb::collaborative_call_once(slot.once, [&] {
+        PrepareContextImpl ctx(*this, n);
+        const int64_t start = threadCpuNanos();
+        PlanPtr made = attributed(entry(n), [&] { return entry(n).node->prepare(ctx); });
+        counters[size_t(n)].nanos += threadCpuNanos() - start - ctx.waitedNanos();
+        slot.plan = made ? std::move(made) : emptyPlan();
+    });
+    return *slot.plan;
+}
+
+TilePtr Engine::Impl::compute(Request& r, int n, int tx, int ty, CacheEntry& slot) {
+    checkCancelled();
     const Graph::Entry& en = entry(n);
-    TileContextImpl ctx(*this, n, tx, ty);
+    const Plan& p = plan(n);
+    TileContextImpl ctx(*this, r, n, tx, ty);
     const int64_t start = threadCpuNanos();
-    attributed(en, [&] { en.node->compute(ctx); return 0; });
+    attributed(en, [&] {
+        const int same = en.node->identityInput(ctx.tile(), p);
+        if (same >= 0) ctx.forwardInput(size_t(same));
+        else en.node->compute(ctx, p);
+        return 0;
+    });
     NodeCounters& c = counters[size_t(n)];
     c.nanos += threadCpuNanos() - start - ctx.waitedNanos();
     c.tiles += 1;
@@ -460,24 +589,6 @@ TilePtr Engine::Impl::compute(int n, int tx, int ty, CacheEntry& slot) {
     TilePtr tile = ctx.result();
     cache.added(slot, ctx.wasForwarded() ? 0 : tile->bytes());
     return tile;
-}
-
-void Engine::Impl::prepareAll(const std::vector<int>& order) {
-    for (int n : order) {
-        info(n);
-        if (prepared[size_t(n)]) continue;
-        prepared[size_t(n)] = 1;
-        PrepareContextImpl ctx(*this, n);
-        const int64_t start = threadCpuNanos();
-        try {
-            attributed(entry(n), [&] { entry(n).node->prepare(ctx); return 0; });
-        } catch (...) {
-            prepared[size_t(n)] = 0;
-            notes[size_t(n)].clear();
-            throw;
-        }
-        counters[size_t(n)].nanos += threadCpuNanos() - start - ctx.waitedNanos();
-    }
 }
 
 Engine::Engine(std::shared_ptr<const Graph> graph, RenderOptions options)
@@ -521,22 +632,25 @@ void Engine::renderOutputs(const std::vector<std::string>& outputs) {
     if (sinks.empty()) throw Error("the graph has no output (Write) node to render");
 
     impl_->rendering(sinks, [&] {
-        impl_->prepareAll(impl_->needed(sinks));
+        // The sinks' plans first: a scene whose output cannot be written fails before any pixel.
+        for (int n : sinks) impl_->plan(n);
         // One demand pass for all outputs, so tiles they share are computed once.
+        Impl::Request r(*impl_);
         std::vector<std::pair<int, Box2i>> requests;
         size_t tiles = 0;
         for (int n : sinks) {
             requests.emplace_back(n, impl_->info(n).dataWindow);
             impl_->forEachTile(n, impl_->info(n).dataWindow, [&](int, int) { ++tiles; });
         }
-        impl_->demand(requests);
-        impl_->computeCheckpoints();
+        impl_->demand(r, requests);
+        impl_->computeCheckpoints(r);
         const auto progress = impl_->progressCounter(tiles);
         for (int n : sinks) {
-            ImageBuffer image = impl_->gather(n, impl_->info(n).dataWindow, progress);
+            ImageBuffer image = impl_->gather(r, n, impl_->info(n).dataWindow, progress);
             const Graph::Entry& en = impl_->entry(n);
+            const OutputContextImpl ctx(*impl_, n);
             const int64_t start = threadCpuNanos();
-            attributed(en, [&] { en.node->writeOutput(std::move(image), impl_->info(n)); return 0; });
+            attributed(en, [&] { en.node->writeOutput(std::move(image), impl_->plan(n), ctx); return 0; });
             impl_->counters[size_t(n)].nanos += threadCpuNanos() - start;
         }
     });

@@ -1,5 +1,6 @@
 #include <filmcomp/output_file.h>
 
+#include <filmcomp/engine.h>
 #include <filmcomp/error.h>
 
 #include <fcntl.h>
@@ -174,6 +175,36 @@ extern "C" void removeTemporariesAndDie(int number) {
     ::raise(number);
 }
 
+// Set by cancelOnSignal(): the first signal cancels it instead of ending the process.
+CancelToken* g_cancelToken = nullptr;
+std::atomic<int> g_cancellingSignal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free atomics");
+
+extern "C" void cancelOrDie(int number) {
+    int none = 0;
+    if (g_cancelToken && g_cancellingSignal.compare_exchange_strong(none, number)) {
+        g_cancelToken->cancel();
+        return;
+    }
+    removeTemporariesAndDie(number);
+}
+
+// Handlers for kSignals, where they are at their default action (so an ignored SIGHUP under
+// nohup stays ignored).
+void install(void (*handler)(int)) {
+    struct sigaction action {};
+    action.sa_handler = handler;
+    sigemptyset(&action.sa_mask);
+    // One handler at a time: a second signal waits, then ends the process by default.
+    for (int number : kSignals) sigaddset(&action.sa_mask, number);
+    for (int number : kSignals) {
+        struct sigaction current {};
+        if (::sigaction(number, nullptr, &current) != 0) continue;
+        const bool isDefault = !(current.sa_flags & SA_SIGINFO) && current.sa_handler == SIG_DFL;
+        if (isDefault) ::sigaction(number, &action, nullptr);
+    }
+}
+
 // Where the file goes: `target`, or the file it is a link to, so that a link stays a link.
 std::string destinationOf(const std::string& target) {
     std::error_code ec;
@@ -255,18 +286,13 @@ void writeFileAtomically(const std::string& target, const std::string& contents)
     temporary.commit();
 }
 
-void removeTemporaryOutputsOnSignal() {
-    struct sigaction action {};
-    action.sa_handler = removeTemporariesAndDie;
-    sigemptyset(&action.sa_mask);
-    // One handler at a time: a second signal waits, then ends the process by default.
-    for (int number : kSignals) sigaddset(&action.sa_mask, number);
-    for (int number : kSignals) {
-        struct sigaction current {};
-        if (::sigaction(number, nullptr, &current) != 0) continue;
-        const bool isDefault = !(current.sa_flags & SA_SIGINFO) && current.sa_handler == SIG_DFL;
-        if (isDefault) ::sigaction(number, &action, nullptr);
-    }
+void removeTemporaryOutputsOnSignal() { install(removeTemporariesAndDie); }
+
+void cancelOnSignal(CancelToken& token) {
+    g_cancelToken = &token;
+    install(cancelOrDie);
 }
+
+int cancellingSignal() { return g_cancellingSignal.load(); }
 
 }  // namespace filmcomp

@@ -1,9 +1,11 @@
 #pragma once
-// Tiles by (node hash, tile index). An entry is pinned while requests of the current render still
-// need it (its pending-use count, set by the demand pass), so nothing is computed twice in one
-// render; once no one needs it, it stays only while all the tiles held fit the byte budget
-// (least recently used go first), to serve later renders of the same graph. So the cache holds
-// at most max(budget, what the render still needs).
+// Tiles by complete key (see include/filmcomp/cache.h). An entry is pinned while requests of
+// running renders still need it: each request's demand pass counts the uses it will make, and
+// pins the entry by that many; each use releases one, and a request that ends gives back what it
+// did not use (a tile another render computed first, or a failed render). Unpinned entries stay
+// while the tiles held fit the byte budget, least recently released going first. So the cache
+// holds at most max(budget, what running renders still need).
+#include <filmcomp/cache.h>
 #include <filmcomp/image.h>
 
 #include <tbb/collaborative_call_once.h>
@@ -18,16 +20,16 @@
 namespace filmcomp::engine {
 
 struct TileKey {
-    uint64_t nodeHash = 0;
+    uint64_t nodeKey = 0;  // the node's complete key in this render
     int tx = 0, ty = 0;
     friend bool operator==(const TileKey& a, const TileKey& b) {
-        return a.nodeHash == b.nodeHash && a.tx == b.tx && a.ty == b.ty;
+        return a.nodeKey == b.nodeKey && a.tx == b.tx && a.ty == b.ty;
     }
 };
 
 struct TileKeyHash {
     size_t operator()(const TileKey& k) const {
-        uint64_t h = k.nodeHash ^ (uint64_t(uint32_t(k.tx)) * 0x9E3779B97F4A7C15ull);
+        uint64_t h = k.nodeKey ^ (uint64_t(uint32_t(k.tx)) * 0x9E3779B97F4A7C15ull);
         h ^= uint64_t(uint32_t(k.ty)) * 0xC2B2AE3D27D4EB4Full;
         return size_t(h ^ (h >> 29));
     }
@@ -38,7 +40,8 @@ using TilePtr = std::shared_ptr<const ImageBuffer>;
 struct CacheEntry {
     tbb::collaborative_once_flag once;
     TilePtr tile;                 // set inside `once`
-    std::atomic<long> pendingUses{0};
+    std::atomic<bool> computed{false};  // `tile` is set (read without the once flag)
+    std::atomic<long> pendingUses{0};   // all running requests' together
     size_t chargedBytes = 0;      // its part of the held bytes: 0 for a forwarded tile (shared memory)
     std::list<TileKey>::iterator lruPosition;
     bool inLru = false;
@@ -48,25 +51,24 @@ class TileCache {
 public:
     explicit TileCache(size_t budgetBytes) : budget_(budgetBytes) {}
 
-    // The entry for `key`, created when absent. Shared so that eviction cannot pull it away from
-    // a thread that is using it.
-    std::shared_ptr<CacheEntry> entry(const TileKey& key);
-    // Records that one pending use of a computed entry is done; unpinned entries join the LRU.
-    void release(const TileKey& key, const std::shared_ptr<CacheEntry>& entry);
-    // After a render (finished or failed): unpin everything, drop entries never computed.
-    struct Accounts {
-        size_t heldBytes = 0;     // tile memory kept for later renders
-        long long unreleased = 0;  // demanded uses nobody released: 0 unless the render failed
-    };
-    Accounts endRender();
+    // The entry for `key`, created when absent, pinned by `uses` more. Shared so that eviction
+    // cannot pull it away from a thread that is using it.
+    std::shared_ptr<CacheEntry> pin(const TileKey& key, long uses);
+    // Gives back `uses` pins of `entry`; unpinned entries join the LRU (or go, if never computed).
+    void unpin(const TileKey& key, const std::shared_ptr<CacheEntry>& entry, long uses);
     // `entry` now holds a newly computed tile of `bytes` (forwarded tiles share memory: 0).
     void added(CacheEntry& entry, size_t bytes);
 
+    size_t budget() const;
+    void setBudget(size_t bytes);
+    size_t heldBytes() const;
+    void clear();
 
 private:
-    void evictOverBudget();  // caller holds mutex_
+    // Drops least recently released tiles while over budget (or all of them); caller holds mutex_.
+    void evict(bool everything = false);
 
-    std::mutex mutex_;
+    mutable std::mutex mutex_;
     size_t budget_;
     size_t heldBytes_ = 0;  // every computed tile in the map
     std::unordered_map<TileKey, std::shared_ptr<CacheEntry>, TileKeyHash> entries_;
@@ -74,3 +76,10 @@ private:
 };
 
 }  // namespace filmcomp::engine
+
+namespace filmcomp {
+struct Cache::Impl {
+    explicit Impl(size_t budget) : tiles(budget) {}
+    engine::TileCache tiles;
+};
+}  // namespace filmcomp

@@ -256,6 +256,31 @@ std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const Nod
     return graph;
 }
 
+namespace {
+// A file's contents as a render finds them: a rewritten file (new size, time or inode, as when
+// a tool renames a new file over it) is another input. A missing file gets a marker: reading it
+// fails with the real error.
+std::string fileVersion(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) return path + "|missing";
+    return path + "|" + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino) + "|" + std::to_string(st.st_size) +
+           "|" + std::to_string(st.st_mtim.tv_sec) + "." + std::to_string(st.st_mtim.tv_nsec);
+}
+}  // namespace
+
+std::vector<uint64_t> Graph::renderKeys(const std::vector<int>& nodes, const RenderSettings& settings,
+                                        int tileSize) const {
+    std::vector<uint64_t> keys(entries_.size(), 0);
+    for (int n : nodes) {
+        const Entry& entry = entries_[size_t(n)];
+        uint64_t h = fnv1a(fnv1a(entry.hash, std::to_string(tileSize)), entry.node->renderIdentity(settings));
+        for (const std::string& file : entry.node->filesRead()) h = fnv1a(h, fileVersion(file));
+        for (int src : entry.inputs) h = fnv1a(h, src < 0 ? std::string("-") : std::to_string(keys[size_t(src)]));
+        keys[size_t(n)] = h;
+    }
+    return keys;
+}
+
 int Graph::find(const std::string& id) const {
     auto it = index_.find(id);
     return it == index_.end() ? -1 : it->second;

@@ -14,15 +14,17 @@ ImageInfo::Rgb ImageInfo::rgb() const {
     Rgb named{channelIndex("R"), channelIndex("G"), channelIndex("B")};
     if (named.r >= 0 && named.g >= 0 && named.b >= 0) return named;
     if (channels.size() >= 3 && named.r < 0 && named.g < 0 && named.b < 0) {
-        // Unnamed colour channels (e.g. "Y", "U", "V"-free files): the first three are colour,
-        // unless they are known non-colour channels.
+        // No channel is called R, G or B (a file with channels "0", "1", "2", say): the first
+        // three are colour, unless one of them is alpha or data.
         bool plain = true;
         for (int c = 0; c < 3; ++c)
-            if (channels[c] == "A" || channels[c] == "Z" || channels[c].rfind("film.", 0) == 0) plain = false;
+            if (channels[c] == "A" || isDataChannel(channels[c])) plain = false;
         if (plain) return {0, 1, 2};
     }
     return {};
 }
+
+bool ImageInfo::isDataChannel(const std::string& name) { return name == "Z" || name.rfind("film.", 0) == 0; }
 
 ImageBuffer::ImageBuffer(const Box2i& box, int channels)
     : box_(box.empty() ? Box2i{} : box),

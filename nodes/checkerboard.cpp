@@ -20,7 +20,7 @@ public:
     ImageInfo info(const std::vector<const ImageInfo*>&) const override {
         return {frame_, frame_, {"R", "G", "B", "A"}, {}};
     }
-    void compute(TileContext& ctx) const override {
+    void compute(TileContext& ctx, const Plan& /*plan*/) const override {
         ImageBuffer& out = ctx.output();
         const Box2i& b = ctx.tile();
         for (int y = b.y0; y < b.y1; ++y)

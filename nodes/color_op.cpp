@@ -10,18 +10,27 @@ ImageInfo ColorOpNode::info(const std::vector<const ImageInfo*>& inputs) const {
     return info;
 }
 
-void ColorOpNode::prepare(PrepareContext& ctx) { transform_.emplace(makeTransform(ctx.inputInfo(0))); }
+namespace {
+struct TransformPlan : Plan {
+    explicit TransformPlan(ColorTransform t) : transform(std::move(t)) {}
+    ColorTransform transform;
+};
+}  // namespace
 
-void ColorOpNode::compute(TileContext& ctx) const {
-    if (!transform_) fail("tile requested before prepare()");
+PlanPtr ColorOpNode::prepare(PrepareContext& ctx) const {
+    return std::make_shared<TransformPlan>(makeTransform(ctx.inputInfo(0)));
+}
+
+void ColorOpNode::compute(TileContext& ctx, const Plan& plan) const {
+    const ColorTransform& transform = planAs<TransformPlan>(plan).transform;
     const ColorChannels channels = ColorChannels::of(ctx.outputInfo());
-    if (transform_->isIdentity() || channels.color.empty()) {
+    if (transform.isIdentity() || channels.color.empty()) {
         ctx.forwardInput(0);
         return;
     }
     ImageBuffer& out = ctx.output();
     out.copyFrom(ctx.input(0, ctx.tile()));
-    transform_->apply(out, channels);
+    transform.apply(out, channels);
 }
 
 }  // namespace filmcomp::nodes

@@ -7,7 +7,6 @@
 
 #include <filmcomp/node.h>
 
-#include <optional>
 
 namespace filmcomp::nodes {
 
@@ -16,16 +15,13 @@ public:
     using Node::Node;
 
     ImageInfo info(const std::vector<const ImageInfo*>& inputs) const final;
-    void prepare(PrepareContext& ctx) final;
-    void compute(TileContext& ctx) const final;
+    PlanPtr prepare(PrepareContext& ctx) const final;
+    void compute(TileContext& ctx, const Plan& plan) const final;
 
 protected:
     // Throws Error (at the parameter to blame) when the input cannot be converted.
     virtual ColorTransform makeTransform(const ImageInfo& input) const = 0;
     virtual std::string resultColorSpace(const ImageInfo& input) const = 0;
-
-private:
-    std::optional<ColorTransform> transform_;  // per render, set by prepare()
 };
 
 }  // namespace filmcomp::nodes

@@ -17,7 +17,7 @@ public:
     ImageInfo info(const std::vector<const ImageInfo*>&) const override {
         return {frame_, frame_, {"R", "G", "B", "A"}, {}};
     }
-    void compute(TileContext& ctx) const override {
+    void compute(TileContext& ctx, const Plan& /*plan*/) const override {
         ImageBuffer& out = ctx.output();
         float* px = out.data();
         for (size_t i = 0; i < out.pixelCount(); ++i)

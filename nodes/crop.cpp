@@ -28,7 +28,7 @@ public:
         if (reformat_) out.format = box_;
         return out;
     }
-    void compute(TileContext& ctx) const override {
+    void compute(TileContext& ctx, const Plan& /*plan*/) const override {
         const int nch = ctx.output().channels();
         computePointwise(ctx, [nch](const float* in, float* out) { std::copy(in, in + nch, out); });
     }

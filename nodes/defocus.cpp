@@ -227,6 +227,9 @@ public:
         return apertureFile_.empty() ? std::vector<std::string>{} : std::vector<std::string>{apertureFile_};
     }
     bool inputOptional(size_t slot) const override { return slot == 1; }
+    std::string renderIdentity(const RenderSettings& settings) const override {
+        return cameraFromScene_ ? settings.camera.canonical() : "";
+    }
 
     ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
         const ImageInfo& src = *in[0];
@@ -241,37 +244,60 @@ public:
         return src;
     }
 
-    void prepare(PrepareContext& ctx) override {
+    // Stains of one resolution: the bank, and its point reflections for a camera's near field.
+    struct StainSet {
+        std::shared_ptr<StainBank> bank;
+        std::vector<Stain> flipped;
+    };
+
+    // What this render's frame asks for: where depth is, the lens, the stains, the layers.
+    struct DefocusPlan : ScatterPlan {
+        double imageWidth = 0;
+        int depthSlot = -1, depthIndex = -1;  // -1: no depth (constant size)
+        std::optional<ThinLens> lens;         // the node's, or settings.camera's
+        std::array<StainSet, StainField::kResolutions> stainSets;
+        const StainBank* bank = nullptr;  // stainSets[0].bank: levels and full-resolution stains
+        int layers = 1;
+        double layerFrom = 0, layerTo = 1;  // layer coordinates of the farthest and nearest depth
+        bool depthDriven() const { return depthSlot >= 0; }
+    };
+
+    PlanPtr prepare(PrepareContext& ctx) const override {
+        auto plan = std::make_shared<DefocusPlan>();
+        DefocusPlan& p = *plan;
         const ImageInfo& src = ctx.inputInfo(0);
-        imageWidth_ = src.format.width();
+        p.imageWidth = src.format.width();
+        p.lens = lens_;
         if (cameraFromScene_) {
             if (!ctx.settings().camera.isMap()) fail("camera: scene, but the scene has no settings.camera");
             try {
-                lens_ = ThinLens::fromMap(ctx.settings().camera, metresPerUnit_);
+                p.lens = ThinLens::fromMap(ctx.settings().camera, metresPerUnit_);
             } catch (const Error& e) {
                 throw Error("settings.camera: " + e.message(), e.where());
             }
         }
-        resolveDepthAndChannels(ctx);
+        resolveDepthAndChannels(ctx, p);
         double maxDiameter = size_;
-        layers_ = 1;
-        if (depthDriven() && (!maxSize_ || occlusionLayers_ > 1)) {
-            // One pass over the frame's depths: the default max_size (the largest diameter they
-            // produce) and the depth range the occlusion layers divide.
+        if (p.depthDriven()) {
+            // One pass over the frame's depths: the largest diameter of each cell, of the frame
+            // (the default max_size) and the depth range the occlusion layers divide.
+            p.cells = ReachGrid(src.dataWindow);
             double largest = 0;
             double nearest = INFINITY, farthest = -INFINITY;
-            scanInput(ctx, size_t(depthSlot_), [&](const float* px) {
-                const float z = px[depthIndex_];
-                largest = std::max(largest, std::fabs(signedDiameter(z)));
-                if (std::isfinite(z) && (!lens_ || z > 0)) {
+            scanInput(ctx, size_t(p.depthSlot), [&](int x, int y, const float* px) {
+                const float z = px[p.depthIndex];
+                const double diameter = std::fabs(signedDiameter(p, z));
+                p.cells.add(x, y, diameter);
+                largest = std::max(largest, diameter);
+                if (std::isfinite(z) && (!p.lens || z > 0)) {
                     nearest = std::min(nearest, double(z));
                     farthest = std::max(farthest, double(z));
                 }
             });
             if (occlusionLayers_ > 1 && nearest < farthest) {
-                layers_ = occlusionLayers_;
-                layerFrom_ = layerCoordinate(farthest);
-                layerTo_ = layerCoordinate(nearest);
+                p.layers = occlusionLayers_;
+                p.layerFrom = layerCoordinate(p, farthest);
+                p.layerTo = layerCoordinate(p, nearest);
             }
             maxDiameter = maxSize_ ? *maxSize_ : largest;
             if (maxDiameter > kernels::kMaxStainDiameter) {
@@ -279,100 +305,115 @@ public:
                          " px maximum (the depths ask for " + std::to_string(int(maxDiameter)) + " px)");
                 maxDiameter = kernels::kMaxStainDiameter;
             }
-        } else if (depthDriven()) {
-            maxDiameter = *maxSize_;
         }
         for (int shift = 0; shift <= StainField::kMaxScaleShift; ++shift) {
             const double from = shift > 0 ? coarseFrom_[size_t(shift - 1)] : 0;
-            if (shift > 0 && (from <= 0 || from > maxDiameter)) {
-                stainSets_[size_t(shift)] = {};
-                continue;
-            }
-            StainSet& set = stainSets_[size_t(shift)];
+            if (shift > 0 && (from <= 0 || from > maxDiameter)) continue;
+            StainSet& set = p.stainSets[size_t(shift)];
             set.bank = std::make_shared<StainBank>(shape_, maxDiameter / double(1 << shift), levels_);
             // In front of the focus plane a thin lens images the aperture upside down (point-reflected).
-            set.flipped = lens_ ? flipAll(*set.bank) : std::vector<Stain>{};
+            if (p.lens) set.flipped = flipAll(*set.bank);
         }
-        bank_ = stainSets_[0].bank;
+        p.bank = p.stainSets[0].bank.get();
         // Coarse stains land on a cell up to 2^shift px from their source and are read back
         // bilinearly: the reach grows by 3 coarse cells.
-        reach_ = bank_->maxReach();
+        p.reach = p.bank->maxReach();
         for (int shift = 1; shift <= StainField::kMaxScaleShift; ++shift)
-            if (stainSets_[size_t(shift)].bank)
-                reach_ = std::max(reach_, (stainSets_[size_t(shift)].bank->maxReach() + 3) << shift);
-        if (bank_->maxReach() == 0) {
+            if (p.stainSets[size_t(shift)].bank)
+                p.reach = std::max(p.reach, (p.stainSets[size_t(shift)].bank->maxReach() + 3) << shift);
+        if (p.depthDriven()) resolveCells(p);
+        if (p.bank->maxReach() == 0) {
             std::ostringstream largest;
             largest << std::setprecision(3) << maxDiameter;
-            ctx.note(depthDriven() ? "every depth is within the depth of field (largest stain " + largest.str() +
-                                         " px), skipped"
-                                   : "stain size " + largest.str() + " px is a single pixel, skipped");
+            ctx.note(p.depthDriven() ? "every depth is within the depth of field (largest stain " + largest.str() +
+                                           " px), skipped"
+                                     : "stain size " + largest.str() + " px is a single pixel, skipped");
         }
+        return plan;
     }
 
-    int maxReach() const override { return reach_; }
-
-    void stains(TileContext& ctx, const ImageBuffer& src, StainField& field) const override {
+    void stains(TileContext& ctx, const Plan& opPlan, const ImageBuffer& src, StainField& field) const override {
+        const DefocusPlan& p = planAs<DefocusPlan>(opPlan);
         const Box2i& region = field.region;
-        const bool coarse = stainSets_[1].bank != nullptr;
+        const bool coarse = p.stainSets[1].bank != nullptr;
         if (coarse) field.scaleShift.assign(field.perPixel.size(), 0);
         auto assign = [&](size_t i, double signedDiameter) {
-            const int level = bank_->levelFor(std::fabs(signedDiameter));
-            int shift = 0;
+            const int level = p.bank->levelFor(std::fabs(signedDiameter));
             // Hot: once per source pixel per tile, so the level's diameter is looked up only when
             // a coarse resolution could take it.
-            for (int k = 1; coarse && k <= StainField::kMaxScaleShift; ++k)
-                if (stainSets_[size_t(k)].bank && bank_->diameter(level) >= coarseFrom_[size_t(k - 1)]) shift = k;
-            const StainSet& set = stainSets_[size_t(shift)];
+            const int shift = coarse ? shiftOf(p, level) : 0;
+            const StainSet& set = p.stainSets[size_t(shift)];
             field.perPixel[i] = signedDiameter < 0 && !set.flipped.empty() ? &set.flipped[size_t(level)] : &set.bank->stain(level);
             if (coarse) field.scaleShift[i] = uint8_t(shift);
         };
-        if (!depthDriven()) {
+        if (!p.depthDriven()) {
             for (size_t i = 0; i < field.perPixel.size(); ++i) assign(i, size_);
             return;
         }
-        const ImageBuffer depthBuf = depthSlot_ == 0 ? ImageBuffer() : ctx.input(size_t(depthSlot_), region);
-        const ImageBuffer& depth = depthSlot_ == 0 ? src : depthBuf;
-        if (layers_ > 1) {
-            field.layers = layers_;
+        const ImageBuffer depthBuf = p.depthSlot == 0 ? ImageBuffer() : ctx.input(size_t(p.depthSlot), region);
+        const ImageBuffer& depth = p.depthSlot == 0 ? src : depthBuf;
+        if (p.layers > 1) {
+            field.layers = p.layers;
             field.layer.assign(field.perPixel.size(), 0);
         }
         size_t i = 0;
         for (int y = region.y0; y < region.y1; ++y)
             for (int x = region.x0; x < region.x1; ++x, ++i) {
-                const float z = depth.pixel(x, y)[depthIndex_];
-                assign(i, signedDiameter(z));
-                if (layers_ > 1) field.layer[i] = uint8_t(layerOf(z));
+                const float z = depth.pixel(x, y)[p.depthIndex];
+                assign(i, signedDiameter(p, z));
+                if (p.layers > 1) field.layer[i] = uint8_t(layerOf(p, z));
             }
     }
 
 private:
-    bool depthDriven() const { return depthSlot_ >= 0; }
-
-    // Which slot holds depth, which channel is depth, what is scattered, whether to normalise.
-    void resolveDepthAndChannels(PrepareContext& ctx) {
-        const ImageInfo& src = ctx.inputInfo(0);
-        const bool mapsDepth = curve_ || lens_;
-        depthSlot_ = -1;
-        if (ctx.hasInput(1)) depthSlot_ = 1;
-        else if (mapsDepth) depthSlot_ = 0;
-        if (depthSlot_ >= 0) {
-            const ImageInfo& d = ctx.inputInfo(size_t(depthSlot_));
-            const std::string wanted = depthChannel_.empty() ? "Z" : depthChannel_;
-            depthIndex_ = d.channelIndex(wanted);
-            if (depthIndex_ < 0 && depthChannel_.empty() && depthSlot_ == 1 && d.channels.size() == 1) depthIndex_ = 0;
-            if (depthIndex_ < 0)
-                fail(depthSlot_ == 1 ? "the depth input has no channel '" + wanted + "'"
-                                     : "curve/camera given but the input has no '" + wanted +
-                                           "' channel (connect depth: or set depth_channel)");
-        }
-        std::vector<std::string> keep{"Z"};
-        if (depthSlot_ == 0) keep.push_back(src.channels[size_t(depthIndex_)]);
-        ScatterOp::resolveChannels(src, keep);
+    // The resolution a level's stains are scattered at.
+    int shiftOf(const DefocusPlan& p, int level) const {
+        int shift = 0;
+        for (int k = 1; k <= StainField::kMaxScaleShift; ++k)
+            if (p.stainSets[size_t(k)].bank && p.bank->diameter(level) >= coarseFrom_[size_t(k - 1)]) shift = k;
+        return shift;
     }
 
-    double signedDiameter(float depth) const {
+    // Each cell's reach from its largest diameter. A cell's pixels take levels up to that of its
+    // largest diameter (levelFor grows with the diameter), so it reaches as far as the farthest
+    // of those levels' stains, coarse ones by 3 cells more (see reach above).
+    void resolveCells(DefocusPlan& p) const {
+        std::vector<ReachGrid::CellStains> upTo(size_t(p.bank->levels()));
+        ReachGrid::CellStains widest;
+        for (int level = 0; level < p.bank->levels(); ++level) {
+            const int shift = shiftOf(p, level);
+            const Stain& stain = p.stainSets[size_t(shift)].bank->stain(level);
+            widest.reach = std::max(widest.reach, shift == 0 ? stain.reach : (stain.reach + 3) << shift);
+            widest.identity = widest.identity && shift == 0 && kernels::isIdentity(stain);
+            upTo[size_t(level)] = widest;
+        }
+        p.cells.resolve([&](double diameter) { return upTo[size_t(p.bank->levelFor(diameter))]; });
+    }
+
+    // Which slot holds depth, which channel is depth, what is scattered, whether to normalise.
+    void resolveDepthAndChannels(PrepareContext& ctx, DefocusPlan& p) const {
+        const ImageInfo& src = ctx.inputInfo(0);
+        const bool mapsDepth = curve_ || p.lens;
+        if (ctx.hasInput(1)) p.depthSlot = 1;
+        else if (mapsDepth) p.depthSlot = 0;
+        if (p.depthSlot >= 0) {
+            const ImageInfo& d = ctx.inputInfo(size_t(p.depthSlot));
+            const std::string wanted = depthChannel_.empty() ? "Z" : depthChannel_;
+            p.depthIndex = d.channelIndex(wanted);
+            if (p.depthIndex < 0 && depthChannel_.empty() && p.depthSlot == 1 && d.channels.size() == 1) p.depthIndex = 0;
+            if (p.depthIndex < 0)
+                fail(p.depthSlot == 1 ? "the depth input has no channel '" + wanted + "'"
+                                      : "curve/camera given but the input has no '" + wanted +
+                                            "' channel (connect depth: or set depth_channel)");
+        }
+        std::vector<std::string> keep{"Z"};
+        if (p.depthSlot == 0) keep.push_back(src.channels[size_t(p.depthIndex)]);
+        resolveChannels(p, src, keep);
+    }
+
+    double signedDiameter(const DefocusPlan& p, float depth) const {
         if (std::isnan(depth)) return 0;  // no depth: left sharp
-        if (lens_) return depth > 0 ? lens_->signedDiameter(depth, imageWidth_) : 0;  // behind the lens: no image
+        if (p.lens) return depth > 0 ? p.lens->signedDiameter(depth, p.imageWidth) : 0;  // behind the lens: no image
         return curve_->diameter(depth);
     }
 
@@ -380,11 +421,11 @@ private:
     // defocus follows) with a camera, evenly in depth with an artist curve (whose depth units
     // are the artist's). Layer 0 is the farthest: +Inf and depths without meaning (NaN, <= 0
     // with a camera) go to it.
-    double layerCoordinate(double z) const { return lens_ ? 1.0 / z : -z; }
-    int layerOf(float z) const {
-        if (!std::isfinite(z) || (lens_ && !(z > 0))) return 0;
-        const double t = (layerCoordinate(z) - layerFrom_) / (layerTo_ - layerFrom_);
-        return std::clamp(int(t * layers_), 0, layers_ - 1);
+    static double layerCoordinate(const DefocusPlan& p, double z) { return p.lens ? 1.0 / z : -z; }
+    static int layerOf(const DefocusPlan& p, float z) {
+        if (!std::isfinite(z) || (p.lens && !(z > 0))) return 0;
+        const double t = (layerCoordinate(p, z) - p.layerFrom) / (p.layerTo - p.layerFrom);
+        return std::clamp(int(t * p.layers), 0, p.layers - 1);
     }
 
     static std::vector<Stain> flipAll(const StainBank& bank) {
@@ -409,21 +450,7 @@ private:
     bool cameraFromScene_ = false;
     double metresPerUnit_ = 1;
 
-    // Per render, set by prepare().
-    double imageWidth_ = 0;
-    int depthSlot_ = -1, depthIndex_ = -1;
-    std::array<double, StainField::kMaxScaleShift> coarseFrom_{};  // empty: always full resolution
-
-    // Stains of one resolution: the bank, and its point reflections for a camera's near field.
-    struct StainSet {
-        std::shared_ptr<StainBank> bank;
-        std::vector<Stain> flipped;
-    };
-    std::array<StainSet, StainField::kMaxScaleShift + 1> stainSets_;
-    std::shared_ptr<StainBank> bank_;  // stainSets_[0].bank: levels and full-resolution stains
-    int reach_ = 0;
-    int layers_ = 1;
-    double layerFrom_ = 0, layerTo_ = 1;  // layer coordinates of the farthest and nearest depth
+    std::array<double, StainField::kMaxScaleShift> coarseFrom_{};  // 0: never at that coarser resolution
 };
 
 }  // namespace

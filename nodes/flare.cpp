@@ -43,29 +43,37 @@ public:
         return *in[0];
     }
 
-    void prepare(PrepareContext& ctx) override {
+    PlanPtr prepare(PrepareContext& ctx) const override {
         const ImageInfo& info = ctx.inputInfo(0);
-        resolveChannels(info, {"Z"});
-        luminance_ = Luminance::of(info);
-        reach_ = 0;
-        // Simulate only what is called for: find out once whether anything emits at all.
+        auto plan = std::make_shared<FlarePlan>();
+        resolveChannels(*plan, info, {"Z"});
+        plan->luminance = Luminance::of(info);
+        // Simulate only what is called for: find out once whether anything emits at all, and where.
         long long emitters = 0;
-        scanInput(ctx, 0, [&](const float* px) { emitters += emits(px); });
+        plan->cells = ReachGrid(info.dataWindow);
+        scanInput(ctx, 0, [&](int x, int y, const float* px) {
+            emitters += emits(*plan, px);
+            plan->cells.add(x, y, plan->luminance.of(px));
+        });
         std::ostringstream threshold;
         threshold << threshold_;
         if (emitters == 0) {
             ctx.note("nothing above threshold " + threshold.str() + ", skipped");
-            return;
+            return plan;
         }
-        reach_ = stain_.reach;
+        plan->reach = stain_.reach;
+        // A cell whose brightest pixel does not emit holds only identity stains.
+        plan->cells.resolve([&](double brightest) {
+            return brightest > threshold_ ? ReachGrid::CellStains{stain_.reach, false} : ReachGrid::CellStains{};
+        });
         ctx.note(std::to_string(emitters) + " pixels above threshold " + threshold.str() + " emit flare");
+        return plan;
     }
 
-    int maxReach() const override { return reach_; }
-
-    void stains(TileContext&, const ImageBuffer& src, StainField& field) const override {
+    void stains(TileContext&, const Plan& opPlan, const ImageBuffer& src, StainField& field) const override {
+        const FlarePlan& plan = planAs<FlarePlan>(opPlan);
         for (size_t i = 0; i < field.perPixel.size(); ++i)
-            if (emits(src.data() + i * size_t(src.channels()))) field.perPixel[i] = &stain_;
+            if (emits(plan, src.data() + i * size_t(src.channels()))) field.perPixel[i] = &stain_;
     }
 
 private:
@@ -84,7 +92,12 @@ private:
         double of(const float* px) const { return film >= 0 ? px[film] : 0.3 * px[r] + 0.59 * px[g] + 0.11 * px[b]; }
     };
 
-    bool emits(const float* px) const { return luminance_.of(px) > threshold_; }
+    // This render's measure of brightness (its reach is 0 when nothing emits).
+    struct FlarePlan : ScatterPlan {
+        Luminance luminance;
+    };
+
+    bool emits(const FlarePlan& plan, const float* px) const { return plan.luminance.of(px) > threshold_; }
 
     // The emitter's stain: itself (weight 1), `streaks` rays and the glow disc, all added.
     kernels::Stain buildStain() const {
@@ -117,9 +130,6 @@ private:
     int streaks_ = 4;
     double glowSize_ = 0, glowGain_ = 0.1;
     kernels::Stain stain_;
-    // Per render.
-    Luminance luminance_;
-    int reach_ = 0;
 };
 
 }  // namespace

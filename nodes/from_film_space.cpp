@@ -18,7 +18,7 @@ public:
         const ImageInfo& src = *in[0];
         if (!isFilmSpace(src) || !src.hasChannel(kFilmLuminance))
             fail("the input is not in film space (no film.L channel): put a ToFilmSpace upstream");
-        curve_ = kernels::FilmCurve::parse(src.metadata.at(kFilmCurveKey));
+        kernels::FilmCurve::parse(src.metadata.at(kFilmCurveKey));  // refused here, not at the first tile
         ImageInfo out = src;
         out.channels.erase(out.channels.begin() + src.channelIndex(kFilmLuminance));
         out.metadata.erase(kFilmCurveKey);
@@ -26,14 +26,30 @@ public:
         return out;
     }
 
-    void compute(TileContext& ctx) const override {
+    // The curve the film-space image carries, and what to do with each input channel.
+    struct Roles : Plan {
+        kernels::FilmCurve curve = kernels::FilmCurve::gamma(1.0);
+        int luminance = -1;
+        std::vector<int> role;  // per input channel: -1 dropped (film.L), 0 passed through, 1 colour (F^-1), 2 alpha
+    };
+
+    PlanPtr prepare(PrepareContext& ctx) const override {
         const ImageInfo& in = ctx.inputInfo(0);
-        const int lum = in.channelIndex(kFilmLuminance);
-        const int nin = int(in.channels.size());
-        // Per input channel: -1 dropped (film.L), 0 passed through, 1 colour (F^-1), 2 alpha.
-        std::vector<int> role(size_t(nin), 0);
-        for (const std::string& name : filmWeightedChannels(in)) role[size_t(in.channelIndex(name))] = name == "A" ? 2 : 1;
-        role[size_t(lum)] = -1;
+        auto plan = std::make_shared<Roles>();
+        plan->curve = kernels::FilmCurve::parse(in.metadata.at(kFilmCurveKey));
+        plan->luminance = in.channelIndex(kFilmLuminance);
+        plan->role.assign(in.channels.size(), 0);
+        for (const std::string& name : filmWeightedChannels(in))
+            plan->role[size_t(in.channelIndex(name))] = name == "A" ? 2 : 1;
+        plan->role[size_t(plan->luminance)] = -1;
+        return plan;
+    }
+
+    void compute(TileContext& ctx, const Plan& plan) const override {
+        const Roles& roles = planAs<Roles>(plan);
+        const std::vector<int>& role = roles.role;
+        const int lum = roles.luminance;
+        const int nin = int(role.size());
         const ImageBuffer src = ctx.input(0, ctx.tile());
         ImageBuffer& out = ctx.output();
         for (size_t i = 0; i < out.pixelCount(); ++i) {
@@ -49,17 +65,13 @@ public:
                 double v = s[c];
                 if (role[size_t(c)] > 0) {
                     const double ratio = lit ? v / weight : 0.0;
-                    v = role[size_t(c)] == 1 ? curve_.invert(ratio) : ratio;
+                    v = role[size_t(c)] == 1 ? roles.curve.invert(ratio) : ratio;
                     if (!std::isfinite(v)) v = 0;
                 }
                 d[o++] = float(v);
             }
         }
     }
-
-private:
-    // Read from the input's metadata in info(), which the engine calls before any tile.
-    mutable kernels::FilmCurve curve_ = kernels::FilmCurve::gamma(1.0);
 };
 
 }  // namespace

@@ -22,7 +22,7 @@ public:
         if (!in[0]->rgb().valid()) fail("the input has no R, G, B channels to grade");
         return *in[0];
     }
-    void compute(TileContext& ctx) const override {
+    void compute(TileContext& ctx, const Plan& /*plan*/) const override {
         const ImageInfo& info = ctx.outputInfo();
         const ImageInfo::Rgb rgb = info.rgb();
         const int alpha = info.channelIndex("A");

@@ -39,18 +39,24 @@ public:
     }
 
     // B is brought into A's colour space, as a comp brings every plate into one working space.
-    void prepare(PrepareContext& ctx) override {
+    struct Conversion : Plan {
+        std::optional<ColorTransform> bToA;  // empty when A and B share a space
+    };
+
+    PlanPtr prepare(PrepareContext& ctx) const override {
         const ColorSpaces spaces = colorSpaces(ctx.inputInfo(0), ctx.inputInfo(1));
-        bToA_.reset();
-        if (spaces.a != spaces.b) bToA_.emplace(spaces.b, spaces.a);
+        auto plan = std::make_shared<Conversion>();
+        if (spaces.a != spaces.b) plan->bToA.emplace(spaces.b, spaces.a);
+        return plan;
     }
 
-    void compute(TileContext& ctx) const override {
+    void compute(TileContext& ctx, const Plan& plan) const override {
+        const std::optional<ColorTransform>& bToA = planAs<Conversion>(plan).bToA;
         const ImageInfo& infoA = ctx.inputInfo(0);
         const ImageInfo& infoB = ctx.inputInfo(1);
         const ImageBuffer a = ctx.input(0, ctx.tile());
         ImageBuffer b = ctx.input(1, ctx.tile());
-        if (bToA_) bToA_->apply(b, ColorChannels::of(infoB));
+        if (bToA) bToA->apply(b, ColorChannels::of(infoB));
         ImageBuffer& out = ctx.output();
         const auto& channels = ctx.outputInfo().channels;
         std::vector<int> fromA, fromB;
@@ -89,7 +95,6 @@ private:
     }
 
     MergeOp op_ = MergeOp::Over;
-    std::optional<ColorTransform> bToA_;  // per render, set by prepare(); empty when A and B share a space
 };
 
 }  // namespace

@@ -64,47 +64,65 @@ public:
 
     std::vector<std::string> inputSlots() const override { return {"in", "vectors"}; }
     bool inputOptional(size_t slot) const override { return slot == 1; }
+    std::string renderIdentity(const RenderSettings& settings) const override {
+        return shutterFromScene_ ? settings.camera.canonical() : "";
+    }
     ImageInfo info(const std::vector<const ImageInfo*>& in) const override { return *in[0]; }
 
-    void prepare(PrepareContext& ctx) override {
+    // This render's shutter (the node's, or settings.camera's) and the paths it gives.
+    struct MotionPlan : ScatterPlan {
+        Shutter shutter;
+        kernels::Stain streak;  // constant motion's one path
+        int u = -1, v = -1;     // the vector channels
+    };
+
+    PlanPtr prepare(PrepareContext& ctx) const override {
+        auto plan = std::make_shared<MotionPlan>();
+        MotionPlan& p = *plan;
+        p.shutter = shutter_;
         if (shutterFromScene_) {
             const Value* s = ctx.settings().camera.find("shutter");
             if (!s) fail("camera: scene, but settings.camera has no shutter");
-            shutter_ = readShutter(*s);
+            p.shutter = readShutter(*s);
         }
-        resolveChannels(ctx.inputInfo(0), {"Z"});
-        reach_ = 0;
-        if (shutter_.duration() == 0) {
+        resolveChannels(p, ctx.inputInfo(0), {"Z"});
+        if (p.shutter.duration() == 0) {
             ctx.note("shutter closed (open == close): nothing moves, skipped");
-            return;
+            return plan;
         }
         if (constantStreak_) {
-            streak_ = pathStain(constantStreak_->first / shutter_.duration(), constantStreak_->second / shutter_.duration());
-            reach_ = streak_.reach;
+            p.streak = pathStain(p, constantStreak_->first / p.shutter.duration(),
+                                 constantStreak_->second / p.shutter.duration());
+            p.reach = p.streak.reach;
         } else {
             const ImageInfo& info = ctx.inputInfo(1);
-            uIndex_ = info.channelIndex(vectorChannels_[0]);
-            vIndex_ = info.channelIndex(vectorChannels_[1]);
-            if (uIndex_ < 0 || vIndex_ < 0)
+            p.u = info.channelIndex(vectorChannels_[0]);
+            p.v = info.channelIndex(vectorChannels_[1]);
+            if (p.u < 0 || p.v < 0)
                 fail("the vectors input has no channels '" + vectorChannels_[0] + "', '" + vectorChannels_[1] + "'");
-            // The reach is the longest path of this frame.
+            // The reach is the longest path of this frame, and of each cell.
             double longest = 0;
-            scanInput(ctx, 1, [&](const float* px) {
-                const double speed = std::hypot(double(px[uIndex_]), double(px[vIndex_]));
-                if (std::isfinite(speed)) longest = std::max(longest, speed);  // broken vectors: no motion
+            p.cells = ReachGrid(ctx.inputInfo(0).dataWindow);
+            scanInput(ctx, 1, [&](int x, int y, const float* px) {
+                const double speed = std::hypot(double(px[p.u]), double(px[p.v]));
+                if (!std::isfinite(speed)) return;  // broken vectors: no motion
+                longest = std::max(longest, speed);
+                p.cells.add(x, y, speed);
             });
-            const double extent = longest * std::max(std::fabs(shutter_.open), std::fabs(shutter_.close));
-            // A path shorter than a pixel leaves its pixel untouched: if all are, nothing moves.
-            if (longest * shutter_.duration() >= 1) reach_ = int(std::min(std::ceil(extent) + 1, kernels::kMaxStainDiameter));
+            p.reach = reachOf(p.shutter, longest);
+            p.cells.resolve([&](double fastest) {
+                const int reach = reachOf(p.shutter, fastest);
+                return ReachGrid::CellStains{reach, reach == 0};
+            });
         }
-        if (reach_ == 0) ctx.note("every path is shorter than a pixel: nothing moves, skipped");
+        if (p.reach == 0) ctx.note("every path is shorter than a pixel: nothing moves, skipped");
+        return plan;
     }
 
-    int maxReach() const override { return reach_; }
-
-    void stains(TileContext& ctx, const ImageBuffer&, StainField& field) const override {
+    void stains(TileContext& ctx, const Plan& opPlan, const ImageBuffer&, StainField& field) const override {
+        const MotionPlan& p = planAs<MotionPlan>(opPlan);
         if (constantStreak_) {
-            std::fill(field.perPixel.begin(), field.perPixel.end(), &streak_);
+            std::fill(field.perPixel.begin(), field.perPixel.end(), &p.streak);
             return;
         }
         const ImageBuffer vectors = ctx.input(1, field.region);
@@ -114,25 +132,34 @@ public:
         for (int y = field.region.y0; y < field.region.y1; ++y)
             for (int x = field.region.x0; x < field.region.x1; ++x, ++i) {
                 const float* px = vectors.pixel(x, y);
-                float u = px[uIndex_], v = px[vIndex_];
+                float u = px[p.u], v = px[p.v];
                 if (!std::isfinite(u) || !std::isfinite(v)) u = v = 0;  // no motion where vectors are broken
                 uint32_t bu, bv;
                 std::memcpy(&bu, &u, 4);
                 std::memcpy(&bv, &v, 4);
                 const kernels::Stain*& path = paths[(uint64_t(bu) << 32) | bv];
-                if (!path) path = &field.keep(pathStain(u, -double(v)));  // +v is up on screen
+                if (!path) path = &field.keep(pathStain(p, u, -double(v)));  // +v is up on screen
                 field.perPixel[i] = path;
             }
     }
 
 private:
+    // How far a pixel moving `speed` pixels per frame reaches: 0 for a path shorter than a pixel,
+    // which leaves its pixel untouched.
+    static int reachOf(const Shutter& shutter, double speed) {
+        if (speed * shutter.duration() < 1) return 0;
+        const double extent = speed * std::max(std::fabs(shutter.open), std::fabs(shutter.close));
+        return int(std::min(std::ceil(extent) + 1, kernels::kMaxStainDiameter));
+    }
+
     // The path of a pixel moving (dx, dy) pixels per frame during the shutter interval; a path
-    // shorter than one pixel leaves the pixel untouched. Longer paths than the reach limit are
-    // shortened to it.
-    kernels::Stain pathStain(double dx, double dy) const {
-        double ax = dx * shutter_.open, ay = dy * shutter_.open, bx = dx * shutter_.close, by = dy * shutter_.close;
+    // shorter than one pixel leaves the pixel untouched. Longer paths than the plan's reach
+    // (when it has one) are shortened to it.
+    static kernels::Stain pathStain(const MotionPlan& p, double dx, double dy) {
+        const Shutter& shutter = p.shutter;
+        double ax = dx * shutter.open, ay = dy * shutter.open, bx = dx * shutter.close, by = dy * shutter.close;
         if (std::max(std::fabs(bx - ax), std::fabs(by - ay)) < 1) return kernels::identityStain();
-        const double limit = reach_ > 0 ? double(reach_) : kernels::kMaxStainDiameter;
+        const double limit = p.reach > 0 ? double(p.reach) : kernels::kMaxStainDiameter;
         const double far = std::max({std::fabs(ax), std::fabs(ay), std::fabs(bx), std::fabs(by)});
         if (far > limit) {
             const double s = limit / far;
@@ -145,10 +172,6 @@ private:
     std::vector<std::string> vectorChannels_;
     bool shutterFromScene_ = false;
     Shutter shutter_;
-    // Per render.
-    int reach_ = 0;
-    kernels::Stain streak_;
-    int uIndex_ = -1, vIndex_ = -1;
 };
 
 }  // namespace

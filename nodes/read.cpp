@@ -9,7 +9,6 @@
 #include <memory>
 #include <mutex>
 #include <new>
-#include <optional>
 
 namespace filmcomp::nodes {
 namespace {
@@ -37,13 +36,11 @@ public:
     }
 
     // Checks the file is still what info() described. Pixels are decoded lazily, a band of rows
-    // (one tile row) at a time, and each band is dropped once all its pixels were delivered: a
-    // render never holds the decoded file as a second frame. The file is open only while a band
-    // is decoded, so a scene of hundreds of Reads does not hold a descriptor for each.
-    void prepare(PrepareContext& ctx) override {
-        std::lock_guard<std::mutex> lock(mutex_);
-        bands_.clear();
-        toGraph_.reset();
+    // (one tile row) at a time, and each band is dropped once all its pixels were delivered (and
+    // the rest with the plan when the render ends): a render never holds the decoded file as a
+    // second frame. The file is open only while a band is decoded, so a scene of hundreds of
+    // Reads does not hold a descriptor for each.
+    PlanPtr prepare(PrepareContext& ctx) const override {
         const ImageFile file(path_);
         const ImageInfo& promised = ctx.outputInfo();
         requireLayout(file, promised.dataWindow, promised.channels);
@@ -53,23 +50,20 @@ public:
         const std::string& imageSpace = promised.metadata.at(kColorSpaceKey);
         ctx.note("colour space '" + fileSpace + "' (" + promised.metadata.at(kReasonKey) + ")" +
                  (fileSpace == imageSpace ? ", kept" : ", converted to '" + imageSpace + "'"));
-        window_ = promised.dataWindow;
-        channels_ = promised.channels;
-        colorChannels_ = ColorChannels::of(promised);
         // Formats read front to back (PNG, JPEG...) would be decoded again from the top for every
         // band asked for out of order: they are decoded whole, as one band.
-        wholeFile_ = !file.rowsReadInAnyOrder();
-        toGraph_.emplace(promised.metadata.at(kFileColorSpaceKey), colorSpaceOf(promised, *ocioConfig()));
+        return std::make_shared<Decoding>(promised, fileSpace, !file.rowsReadInAnyOrder());
     }
 
-    void compute(TileContext& ctx) const override {
-        if (!toGraph_) fail("tile requested before prepare()");
+    void compute(TileContext& ctx, const Plan& plan) const override {
+        const Decoding& decoding = planAs<Decoding>(plan);
         const Box2i& tile = ctx.tile();
-        const Box2i rows = wholeFile_ ? window_ : Box2i{window_.x0, tile.y0, window_.x1, tile.y1};
+        const Box2i& window = decoding.window;
+        const Box2i rows = decoding.wholeFile ? window : Box2i{window.x0, tile.y0, window.x1, tile.y1};
         std::shared_ptr<Band> band;
         {
-            std::lock_guard<std::mutex> lock(mutex_);
-            std::shared_ptr<Band>& slot = bands_[rows.y0];
+            std::lock_guard<std::mutex> lock(decoding.mutex);
+            std::shared_ptr<Band>& slot = decoding.bands[rows.y0];
             if (!slot || slot->rows != rows) slot = std::make_shared<Band>(rows);
             band = slot;
         }
@@ -79,7 +73,7 @@ public:
             // band wait for its decoding.
             std::lock_guard<std::mutex> lock(band->mutex);
             if (!band->decoded) {
-                band->pixels = decode(rows);
+                band->pixels = decode(decoding, rows);
                 band->decoded = true;
             }
             ctx.output().copyFrom(band->pixels);
@@ -87,9 +81,9 @@ public:
             delivered = band->delivered >= rows.area();
         }
         if (delivered) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            auto it = bands_.find(rows.y0);
-            if (it != bands_.end() && it->second == band) bands_.erase(it);
+            std::lock_guard<std::mutex> lock(decoding.mutex);
+            auto it = decoding.bands.find(rows.y0);
+            if (it != decoding.bands.end() && it->second == band) decoding.bands.erase(it);
         }
     }
 
@@ -144,16 +138,35 @@ private:
         }
     }
 
+    struct Band;
+
+    // How this render decodes the file, and the bands decoded so far.
+    struct Decoding : Plan {
+        Decoding(const ImageInfo& image, const std::string& fileSpace, bool whole)
+            : window(image.dataWindow),
+              channels(image.channels),
+              colorChannels(ColorChannels::of(image)),
+              toGraph(fileSpace, colorSpaceOf(image, *ocioConfig())),
+              wholeFile(whole) {}
+        Box2i window;
+        std::vector<std::string> channels;
+        ColorChannels colorChannels;
+        ColorTransform toGraph;  // file -> image colour space
+        bool wholeFile;
+        mutable std::mutex mutex;  // guards bands
+        mutable std::map<int, std::shared_ptr<Band>> bands;  // by first row
+    };
+
     // Rows `rows` of the file in float, colour decoded and alpha associated.
-    ImageBuffer decode(const Box2i& rows) const {
+    ImageBuffer decode(const Decoding& decoding, const Box2i& rows) const {
         const ImageFile file(path_);
-        requireLayout(file, window_, channels_);
-        ImageBuffer pixels = allocate(rows, int(channels_.size()));
+        requireLayout(file, decoding.window, decoding.channels);
+        ImageBuffer pixels = allocate(rows, int(decoding.channels.size()));
         file.readRows(rows.y0, rows.y1, pixels.data());
         // Colour is decoded before alpha is associated: unassociated colour is what the file's
         // transfer curve was applied to.
-        toGraph_->apply(pixels, colorChannels_);
-        if (file.spec().get_int_attribute("oiio:UnassociatedAlpha") != 0) premultiply(pixels, colorChannels_);
+        decoding.toGraph.apply(pixels, decoding.colorChannels);
+        if (file.spec().get_int_attribute("oiio:UnassociatedAlpha") != 0) premultiply(pixels, decoding.colorChannels);
         return pixels;
     }
 
@@ -168,14 +181,6 @@ private:
 
     std::string path_;
     std::string colorSpace_;  // "auto" or the config's name of a colour space
-    // Per render, set by prepare() (which the engine runs before any tile of this node).
-    Box2i window_;
-    std::vector<std::string> channels_;
-    ColorChannels colorChannels_;
-    std::optional<ColorTransform> toGraph_;  // file -> image colour space; set last: the node is prepared
-    bool wholeFile_ = false;
-    mutable std::mutex mutex_;  // guards bands_
-    mutable std::map<int, std::shared_ptr<Band>> bands_;  // by first row
 };
 
 }  // namespace

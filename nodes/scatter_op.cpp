@@ -49,44 +49,105 @@ std::vector<ParamSpec> ScatterOp::scatterParamSpecs(bool withStainMode, const st
     return specs;
 }
 
-void ScatterOp::resolveChannels(const ImageInfo& input, const std::vector<std::string>& keepChannels) {
-    scattered_.clear();
-    filmSpace_ = isFilmSpace(input);
-    if (filmSpace_) {
-        for (const std::string& name : filmWeightedChannels(input)) scattered_.push_back(input.channelIndex(name));
+void ScatterOp::resolveChannels(ScatterPlan& plan, const ImageInfo& input,
+                                const std::vector<std::string>& keepChannels) const {
+    plan.scattered.clear();
+    plan.filmSpace = isFilmSpace(input);
+    if (plan.filmSpace) {
+        for (const std::string& name : filmWeightedChannels(input)) plan.scattered.push_back(input.channelIndex(name));
     } else {
         for (size_t c = 0; c < input.channels.size(); ++c)
             if (std::find(keepChannels.begin(), keepChannels.end(), input.channels[c]) == keepChannels.end())
-                scattered_.push_back(int(c));
+                plan.scattered.push_back(int(c));
     }
-    if (int(scattered_.size()) + 1 > ExactAccumulator::kMaxChannels)
+    if (int(plan.scattered.size()) + 1 > ExactAccumulator::kMaxChannels)
         fail("too many channels to scatter (at most " + std::to_string(ExactAccumulator::kMaxChannels - 1) + ")");
 }
 
-Box2i ScatterOp::inputRegion(size_t, const Box2i& tile) const { return tile.padded(maxReach()); }
+ReachGrid::ReachGrid(const Box2i& window)
+    : window_(window),
+      columns_((window.width() + kCell - 1) / kCell),
+      measure_(size_t(columns_) * size_t((window.height() + kCell - 1) / kCell), -INFINITY) {}
 
-void ScatterOp::scanInput(PrepareContext& ctx, size_t slot, const std::function<void(const float* pixel)>& visit) {
+void ReachGrid::add(int x, int y, double measure) {
+    if (!window_.contains(x, y)) return;  // not a source (depth beyond the image)
+    double& largest = measure_[size_t((y - window_.y0) / kCell) * size_t(columns_) + size_t((x - window_.x0) / kCell)];
+    if (measure > largest) largest = measure;
+}
+
+void ReachGrid::resolve(const std::function<CellStains(double)>& describe) {
+    cells_.resize(measure_.size());
+    for (size_t i = 0; i < measure_.size(); ++i)
+        if (measure_[i] > -INFINITY) cells_[i] = describe(measure_[i]);
+}
+
+template <class Fn>
+void ReachGrid::forEachCell(const Box2i& box, Fn fn) const {
+    const Box2i clip = intersect(box, window_);
+    if (clip.empty()) return;
+    for (int row = (clip.y0 - window_.y0) / kCell; window_.y0 + row * kCell < clip.y1; ++row)
+        for (int column = (clip.x0 - window_.x0) / kCell; window_.x0 + column * kCell < clip.x1; ++column) {
+            const int x = window_.x0 + column * kCell, y = window_.y0 + row * kCell;
+            fn(size_t(row) * size_t(columns_) + size_t(column), intersect(Box2i{x, y, x + kCell, y + kCell}, window_));
+        }
+}
+
+Box2i ReachGrid::sourcesReaching(const Box2i& tile, int maxReach) const {
+    Box2i sources = tile;
+    forEachCell(tile.padded(maxReach), [&](size_t i, const Box2i& cell) {
+        if (!intersect(cell.padded(cells_[i].reach), tile).empty()) sources = unite(sources, cell);
+    });
+    return sources;
+}
+
+bool ReachGrid::identityOver(const Box2i& tile, int maxReach) const {
+    bool identity = true;
+    forEachCell(tile.padded(maxReach), [&](size_t i, const Box2i& cell) {
+        if (!intersect(cell.padded(cells_[i].reach), tile).empty()) identity = identity && cells_[i].identity;
+    });
+    return identity;
+}
+
+Box2i ScatterOp::inputRegion(size_t, const Box2i& tile, const Plan& plan) const {
+    const ScatterPlan& p = planAs<ScatterPlan>(plan);
+    return p.cells.empty() ? tile.padded(p.reach) : p.cells.sourcesReaching(tile, p.reach);
+}
+
+// Only film space, which ToFilmSpace made finite: an ordinary tile must still be looked at, since
+// its non-finite values are replaced (and counted) even where nothing moves.
+int ScatterOp::identityInput(const Box2i& tile, const Plan& plan) const {
+    const ScatterPlan& p = planAs<ScatterPlan>(plan);
+    if (!p.filmSpace) return -1;
+    if (p.reach == 0) return 0;
+    return !p.cells.empty() && p.cells.identityOver(tile, p.reach) ? 0 : -1;
+}
+
+void ScatterOp::scanInput(PrepareContext& ctx, size_t slot,
+                          const std::function<void(int x, int y, const float* pixel)>& visit) {
     constexpr int kBandRows = 256;
     const Box2i window = ctx.inputInfo(slot).dataWindow;
     for (int y = window.y0; y < window.y1; y += kBandRows) {
+        ctx.checkCancelled();
         const ImageBuffer band = ctx.input(slot, {window.x0, y, window.x1, std::min(y + kBandRows, window.y1)});
-        const size_t stride = size_t(band.channels());
-        for (size_t i = 0; i < band.pixelCount(); ++i) visit(band.data() + i * stride);
+        const float* px = band.data();
+        for (int by = band.box().y0; by < band.box().y1; ++by)
+            for (int bx = band.box().x0; bx < band.box().x1; ++bx, px += band.channels()) visit(bx, by, px);
     }
 }
 
 // Channel layout of the accumulators: the scattered channels, then the coverage weight when the
 // result is normalised, then (with occlusion layers) the light coverage sum of 1 / stain area.
 struct ScatterOp::Layout {
-    size_t scattered = 0;
-    int accumulated = 0;
+    std::vector<int> channels;  // the input channels scattered
+    size_t scattered = 0;       // how many
+    int accumulated = 0;  // floats per pixel of one layer's sums
+    int composited = 0;   // of the sums all layers make together (no light coverage channel)
     bool normalise = false;
     int opacity = -1;  // index of the light coverage channel, -1 without layers
 };
 
 ScatterOp::SourceGroups ScatterOp::groupSources(const StainField& field, const Box2i& tile) {
-    constexpr int kShifts = StainField::kMaxScaleShift + 1;
-    SourceGroups groups(size_t(field.layers * kShifts));
+    SourceGroups groups(size_t(field.layers * StainField::kResolutions));
     size_t i = 0;
     for (int y = field.region.y0; y < field.region.y1; ++y)
         for (int x = field.region.x0; x < field.region.x1; ++x, ++i) {
@@ -97,26 +158,31 @@ ScatterOp::SourceGroups ScatterOp::groupSources(const StainField& field, const B
             const int reach = shift == 0 ? stain.reach : (stain.reach + 2) << shift;
             if (intersect(Box2i{x, y, x + 1, y + 1}.padded(reach), tile).empty()) continue;
             const int layer = field.layers > 1 ? field.layer[i] : 0;
-            groups[size_t(layer * kShifts + shift)].push_back(uint32_t(i));
+            groups[size_t(layer * StainField::kResolutions + shift)].push_back(uint32_t(i));
         }
     return groups;
 }
 
-std::vector<float> ScatterOp::accumulate(const StainField& field, const ImageBuffer& src, const Box2i& box, int shift,
-                                         const std::vector<uint32_t>& sources, const Layout& layout) const {
+std::vector<float> ScatterOp::accumulate(const TileContext& ctx, const StainField& field, const ImageBuffer& src,
+                                         const Box2i& box, int shift, const std::vector<uint32_t>& sources,
+                                         const Layout& layout) const {
     std::vector<float> values(static_cast<size_t>(layout.accumulated));
     // Energy mode spreads a pixel's light over its stain instead of repeating it everywhere; a
     // coarse cell stands for 4^shift pixels.
     auto sourceValues = [&](const float* px, const Stain& stain) {
         const float share = energy_ ? float(1.0 / (stain.weightSum * double(1 << (2 * shift)))) : 1.0f;
         NonFiniteSanitiser sanitiser;  // counted once per pixel in compute(), not per tile it reaches
-        for (size_t k = 0; k < layout.scattered; ++k) values[k] = sanitiser.finite(px[scattered_[k]]) * share;
+        for (size_t k = 0; k < layout.scattered; ++k) values[k] = sanitiser.finite(px[layout.channels[k]]) * share;
         if (layout.normalise) values[layout.scattered] = share;
         if (layout.opacity >= 0) values[size_t(layout.opacity)] = float(1.0 / (stain.weightSum * double(1 << (2 * shift))));
     };
     const int width = field.region.width();
     auto forEachSource = [&](auto splat) {
-        for (uint32_t i : sources) {
+        // Large stains make a tile take seconds: a cancelled render stops within a few thousand.
+        constexpr size_t kSourcesBetweenChecks = 4096;
+        for (size_t n = 0; n < sources.size(); ++n) {
+            if (n % kSourcesBetweenChecks == 0) ctx.checkCancelled();
+            const uint32_t i = sources[n];
             const int x = field.region.x0 + int(i) % width, y = field.region.y0 + int(i) / width;
             const Stain& stain = *field.perPixel[i];
             sourceValues(src.pixel(x, y), stain);
@@ -144,8 +210,7 @@ namespace {
 // The coarse cells (of 2^shift pixels) that bilinear upsampling of `tile` reads.
 Box2i coarseBox(const Box2i& tile, int shift) {
     const int s = 1 << shift;
-    auto floorDiv = [s](int v) { return v >= 0 ? v / s : -((-v + s - 1) / s); };
-    return {floorDiv(tile.x0) - 1, floorDiv(tile.y0) - 1, floorDiv(tile.x1 - 1) + 2, floorDiv(tile.y1 - 1) + 2};
+    return {floorDiv(tile.x0, s) - 1, floorDiv(tile.y0, s) - 1, floorDiv(tile.x1 - 1, s) + 2, floorDiv(tile.y1 - 1, s) + 2};
 }
 
 // Adds the bilinear upsampling of coarse sums (over `coarse`, cells of 2^shift pixels, centres at
@@ -181,90 +246,60 @@ void addUpsampled(std::vector<float>& sums, const Box2i& tile, const std::vector
 
 }  // namespace
 
-std::vector<float> ScatterOp::accumulateLayer(const StainField& field, const ImageBuffer& src, const Box2i& tile,
-                                              const SourceGroups& groups, int layer, const Layout& layout) const {
-    constexpr int kShifts = StainField::kMaxScaleShift + 1;
-    std::vector<float> sums = accumulate(field, src, tile, 0, groups[size_t(layer * kShifts)], layout);
-    for (int shift = 1; shift < kShifts; ++shift) {
-        const std::vector<uint32_t>& sources = groups[size_t(layer * kShifts + shift)];
+std::vector<float> ScatterOp::accumulateLayer(const TileContext& ctx, const StainField& field, const ImageBuffer& src,
+                                              const Box2i& tile, const SourceGroups& groups, int layer,
+                                              const Layout& layout) const {
+    std::vector<float> sums = accumulate(ctx, field, src, tile, 0, groups[size_t(layer * StainField::kResolutions)], layout);
+    for (int shift = 1; shift < StainField::kResolutions; ++shift) {
+        const std::vector<uint32_t>& sources = groups[size_t(layer * StainField::kResolutions + shift)];
         if (sources.empty()) continue;
         const Box2i coarse = coarseBox(tile, shift);
-        addUpsampled(sums, tile, accumulate(field, src, coarse, shift, sources, layout), coarse, shift,
+        addUpsampled(sums, tile, accumulate(ctx, field, src, coarse, shift, sources, layout), coarse, shift,
                      size_t(layout.accumulated));
     }
     return sums;
 }
 
-void ScatterOp::compute(TileContext& ctx) const {
-    const int reach = maxReach();
-    const Box2i& tile = ctx.tile();
-    StainField field;
-    field.region = intersect(tile.padded(reach), ctx.inputInfo(0).dataWindow);
-    const ImageBuffer src = ctx.input(0, field.region);
-    // The accumulator needs finite values. Film space is sanitised already (ToFilmSpace); here the
-    // same policy holds for ordinary images, counted for the tile's own pixels. A tile holding
-    // such values is never passed through, so the result cannot depend on the tiling.
-    NonFiniteSanitiser sanitiser;
-    for (int y = tile.y0; y < tile.y1; ++y)
-        for (int x = tile.x0; x < tile.x1; ++x)
-            for (int c : scattered_) sanitiser.finite(src.pixel(x, y)[c]);
-    sanitiser.report(ctx);
-    const bool clean = sanitiser.replaced() == 0;
-    if (reach == 0 && clean) return ctx.forwardInput(0);
-    field.perPixel.assign(size_t(field.region.area()), &identityStain());
-    if (reach > 0) stains(ctx, src, field);
-    // Simulate only what is called for: if every stain reaching this tile is the source pixel
-    // itself, the tile is its input, bit for bit.
-    const bool allFull = std::all_of(field.scaleShift.begin(), field.scaleShift.end(), [](uint8_t k) { return k == 0; });
-    if (clean && allFull &&
-        std::all_of(field.perPixel.begin(), field.perPixel.end(), [](const Stain* s) { return isIdentity(*s); }))
-        return ctx.forwardInput(0);
-
-    Layout layout;
-    layout.normalise = !filmSpace_ && ordinary_ == OrdinaryInput::Normalise;
-    layout.scattered = scattered_.size();
-    layout.accumulated = int(layout.scattered) + (layout.normalise ? 1 : 0);
-    const size_t nacc = size_t(layout.accumulated);  // floats per pixel of the composited sums
-    if (field.layers > 1) layout.opacity = layout.accumulated++;
-    const size_t nlayer = size_t(layout.accumulated);  // of one layer's sums
-
-    const SourceGroups groups = groupSources(field, tile);
-    std::vector<float> sums;
-    if (field.layers <= 1) {
-        sums = accumulateLayer(field, src, tile, groups, 0, layout);
-    } else {
-        // Front to back: each layer adds what its visibility lets through, then hides what is
-        // behind it by its opacity. The order and arithmetic per pixel are fixed: tiling cannot
-        // change a bit.
-        const size_t pixels = size_t(tile.area());
-        sums.assign(pixels * nacc, 0.0f);
-        std::vector<float> visibility(pixels, 1.0f);
-        constexpr int kShifts = StainField::kMaxScaleShift + 1;
-        for (int layer = field.layers - 1; layer >= 0; --layer) {
-            // A layer no source of reaches this tile adds nothing and hides nothing.
-            bool reached = false;
-            for (int shift = 0; shift < kShifts; ++shift) reached |= !groups[size_t(layer * kShifts + shift)].empty();
-            if (!reached) continue;
-            const std::vector<float> part = accumulateLayer(field, src, tile, groups, layer, layout);
-            for (size_t p = 0; p < pixels; ++p) {
-                const float* a = part.data() + p * nlayer;
-                float* r = sums.data() + p * nacc;
-                const float opacity = std::min(1.0f, a[layout.opacity]);
-                const float visible = visibility[p];
-                if (layout.normalise) {
-                    // Ordinary images: each layer's own average, weighted by what is seen of it.
-                    const float coverage = a[layout.scattered];
-                    if (coverage > 0)
-                        for (size_t k = 0; k < layout.scattered; ++k) r[k] += visible * opacity * a[k] / coverage;
-                    r[layout.scattered] += visible * opacity;
-                } else {
-                    for (size_t k = 0; k < layout.scattered; ++k) r[k] += visible * a[k];
-                }
-                visibility[p] = visible * (1 - opacity);
+std::vector<float> ScatterOp::compositeLayers(const TileContext& ctx, const StainField& field, const ImageBuffer& src,
+                                              const Box2i& tile, const SourceGroups& groups,
+                                              const Layout& layout) const {
+    if (field.layers <= 1) return accumulateLayer(ctx, field, src, tile, groups, 0, layout);
+    // Front to back: each layer adds what its visibility lets through, then hides what is behind
+    // it by its opacity. The order and arithmetic per pixel are fixed: tiling cannot change a bit.
+    const size_t nacc = size_t(layout.composited);
+    const size_t nlayer = size_t(layout.accumulated);
+    const size_t pixels = size_t(tile.area());
+    std::vector<float> sums(pixels * nacc, 0.0f);
+    std::vector<float> visibility(pixels, 1.0f);
+    for (int layer = field.layers - 1; layer >= 0; --layer) {
+        // A layer no source of reaches this tile adds nothing and hides nothing.
+        bool reached = false;
+        for (int shift = 0; shift < StainField::kResolutions; ++shift) reached |= !groups[size_t(layer * StainField::kResolutions + shift)].empty();
+        if (!reached) continue;
+        const std::vector<float> part = accumulateLayer(ctx, field, src, tile, groups, layer, layout);
+        for (size_t p = 0; p < pixels; ++p) {
+            const float* a = part.data() + p * nlayer;
+            float* r = sums.data() + p * nacc;
+            const float opacity = std::min(1.0f, a[layout.opacity]);
+            const float visible = visibility[p];
+            if (layout.normalise) {
+                // Ordinary images: each layer's own average, weighted by what is seen of it.
+                const float coverage = a[layout.scattered];
+                if (coverage > 0)
+                    for (size_t k = 0; k < layout.scattered; ++k) r[k] += visible * opacity * a[k] / coverage;
+                r[layout.scattered] += visible * opacity;
+            } else {
+                for (size_t k = 0; k < layout.scattered; ++k) r[k] += visible * a[k];
             }
+            visibility[p] = visible * (1 - opacity);
         }
     }
+    return sums;
+}
 
+void ScatterOp::resolve(TileContext& ctx, const ImageBuffer& src, const std::vector<float>& sums, const Layout& layout) {
+    const Box2i& tile = ctx.tile();
+    const size_t nacc = size_t(layout.composited);
     ImageBuffer& out = ctx.output();
     const int nsrc = src.channels();
     for (int y = tile.y0; y < tile.y1; ++y)
@@ -277,8 +312,43 @@ void ScatterOp::compute(TileContext& ctx) const {
             // borders too; a pixel no stain covers (an aperture missing its centre) is 0.
             const float coverage = layout.normalise ? sum[layout.scattered] : 1.0f;
             for (size_t k = 0; k < layout.scattered; ++k)
-                o[scattered_[k]] = layout.normalise ? (coverage > 0 ? sum[k] / coverage : 0.0f) : sum[k];
+                o[layout.channels[k]] = layout.normalise ? (coverage > 0 ? sum[k] / coverage : 0.0f) : sum[k];
         }
+}
+
+void ScatterOp::compute(TileContext& ctx, const Plan& opPlan) const {
+    const ScatterPlan& plan = planAs<ScatterPlan>(opPlan);
+    const Box2i& tile = ctx.tile();
+    StainField field;
+    field.region = intersect(inputRegion(0, tile, plan), ctx.inputInfo(0).dataWindow);
+    const ImageBuffer src = ctx.input(0, field.region);
+    // The accumulator needs finite values. Film space is sanitised already (ToFilmSpace); here the
+    // same policy holds for ordinary images, counted for the tile's own pixels. A tile holding
+    // such values is never passed through, so the result cannot depend on the tiling.
+    NonFiniteSanitiser sanitiser;
+    for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x)
+            for (int c : plan.scattered) sanitiser.finite(src.pixel(x, y)[c]);
+    sanitiser.report(ctx);
+    const bool clean = sanitiser.replaced() == 0;
+    if (plan.reach == 0 && clean) return ctx.forwardInput(0);
+    field.perPixel.assign(size_t(field.region.area()), &identityStain());
+    if (plan.reach > 0) stains(ctx, opPlan, src, field);
+    // Simulate only what is called for: if every stain reaching this tile is the source pixel
+    // itself, the tile is its input, bit for bit.
+    const bool allFull = std::all_of(field.scaleShift.begin(), field.scaleShift.end(), [](uint8_t k) { return k == 0; });
+    if (clean && allFull &&
+        std::all_of(field.perPixel.begin(), field.perPixel.end(), [](const Stain* s) { return isIdentity(*s); }))
+        return ctx.forwardInput(0);
+
+    Layout layout;
+    layout.channels = plan.scattered;
+    layout.scattered = plan.scattered.size();
+    layout.normalise = !plan.filmSpace && ordinary_ == OrdinaryInput::Normalise;
+    layout.composited = int(layout.scattered) + (layout.normalise ? 1 : 0);
+    layout.accumulated = layout.composited;
+    if (field.layers > 1) layout.opacity = layout.accumulated++;
+    resolve(ctx, src, compositeLayers(ctx, field, src, tile, groupSources(field, tile), layout), layout);
 }
 
 }  // namespace filmcomp::nodes

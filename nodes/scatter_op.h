@@ -32,6 +32,7 @@ namespace filmcomp::nodes {
 // partly transparent, as through a real lens. Within a layer, light mixes as in the paper.
 struct StainField {
     static constexpr int kMaxScaleShift = 2;
+    static constexpr int kResolutions = kMaxScaleShift + 1;  // scale shifts 0..kMaxScaleShift
 
     Box2i region;
     std::vector<const kernels::Stain*> perPixel;
@@ -41,6 +42,52 @@ struct StainField {
     std::deque<kernels::Stain> owned;
 
     const kernels::Stain& keep(kernels::Stain s) { return owned.emplace_back(std::move(s)); }
+};
+
+// How far the stains of each 32 x 32 cell of the frame reach (GafferImage's DiskBlur tile
+// bound), from the op's analysis in prepare(). A tile then reads, stains and scatters only the
+// sources of cells that can reach it; one that no neighbour reaches and whose own stains are the
+// pixels themselves (in focus, nothing emitting) is its input, and pulls nothing else.
+class ReachGrid {
+public:
+    static constexpr int kCell = 32;
+
+    ReachGrid() = default;  // empty: every source may reach as far as the op's largest stain
+    explicit ReachGrid(const Box2i& window);
+    bool empty() const { return cells_.empty(); }  // until resolve()
+
+    // Records a source pixel's measure (its stain diameter, speed, brightness): cells keep the
+    // largest. NaN records nothing.
+    void add(int x, int y, double measure);
+    // Each cell's reach and whether all its stains are the pixel itself, from its largest
+    // measure; `describe` must not decrease the reach for a larger measure.
+    struct CellStains {
+        int reach = 0;
+        bool identity = true;
+    };
+    void resolve(const std::function<CellStains(double largestMeasure)>& describe);
+
+    // The box of the sources whose stains can reach `tile`: the tile itself at least.
+    Box2i sourcesReaching(const Box2i& tile, int maxReach) const;
+    // Whether every source reaching `tile` leaves its pixel as it is.
+    bool identityOver(const Box2i& tile, int maxReach) const;
+
+private:
+    template <class Fn>
+    void forEachCell(const Box2i& box, Fn fn) const;  // cells overlapping `box`: fn(index, cellBox)
+
+    Box2i window_;
+    int columns_ = 0;
+    std::vector<double> measure_;  // per cell, -inf = no source
+    std::vector<CellStains> cells_;
+};
+
+// What every scatter op settles per render; ops derive their own plans from it.
+struct ScatterPlan : Plan {
+    std::vector<int> scattered;  // input channels scattered (the others pass through, like Z)
+    bool filmSpace = false;
+    int reach = 0;  // the largest |dx|, |dy| any stain of this render reaches; 0 = nothing to do
+    ReachGrid cells;  // per-cell reach, when the op measured its sources; else `reach` everywhere
 };
 
 // What a scattered image is on ordinary (not film-space) input.
@@ -56,8 +103,9 @@ public:
     ScatterOp(const NodeDecl& decl, OrdinaryInput ordinary,
               std::vector<std::string> qualities = {"exact", "reference"});
 
-    Box2i inputRegion(size_t slot, const Box2i& tile) const override;
-    void compute(TileContext& ctx) const final;
+    Box2i inputRegion(size_t slot, const Box2i& tile, const Plan& plan) const override;
+    int identityInput(const Box2i& tile, const Plan& plan) const override;
+    void compute(TileContext& ctx, const Plan& plan) const final;
 
     // Common parameters, to append to an op's NodeType parameter list: `quality: exact |
     // reference`, and `stain: binary | energy` for ops that move light rather than add it.
@@ -71,16 +119,16 @@ protected:
 
     // Whole-frame analysis in prepare(): visits every pixel (all channels) of an input's data
     // window, a band of rows at a time, so no second full frame is held.
-    static void scanInput(PrepareContext& ctx, size_t slot, const std::function<void(const float* pixel)>& visit);
+    static void scanInput(PrepareContext& ctx, size_t slot,
+                          const std::function<void(int x, int y, const float* pixel)>& visit);
 
     // Called by the op's prepare(): decides which channels are scattered (every channel of a
     // film-space image that ToFilmSpace weighted; on ordinary images every channel but
     // `keepChannels`, which pass through like Z).
-    void resolveChannels(const ImageInfo& input, const std::vector<std::string>& keepChannels);
-    // The largest |dx|, |dy| any stain of this render reaches; 0 = nothing to do at all.
-    virtual int maxReach() const = 0;
+    void resolveChannels(ScatterPlan& plan, const ImageInfo& input, const std::vector<std::string>& keepChannels) const;
     // Fills field.perPixel for every source pixel of field.region (src holds their pixels).
-    virtual void stains(TileContext& ctx, const ImageBuffer& src, StainField& field) const = 0;
+    // `plan` is the op's own, made by its prepare().
+    virtual void stains(TileContext& ctx, const Plan& plan, const ImageBuffer& src, StainField& field) const = 0;
 
 private:
     struct Layout;
@@ -89,19 +137,23 @@ private:
     static SourceGroups groupSources(const StainField& field, const Box2i& tile);
     // Scatters `sources` (all of scale shift `shift`) into `box`, a box of that resolution's
     // grid; returns the sums, layout.accumulated floats per pixel.
-    std::vector<float> accumulate(const StainField& field, const ImageBuffer& src, const Box2i& box, int shift,
-                                  const std::vector<uint32_t>& sources, const Layout& layout) const;
+    std::vector<float> accumulate(const TileContext& ctx, const StainField& field, const ImageBuffer& src,
+                                  const Box2i& box, int shift, const std::vector<uint32_t>& sources,
+                                  const Layout& layout) const;
     // All resolutions of one layer, upsampled and added: sums over the tile.
-    std::vector<float> accumulateLayer(const StainField& field, const ImageBuffer& src, const Box2i& tile,
-                                       const SourceGroups& groups, int layer, const Layout& layout) const;
+    std::vector<float> accumulateLayer(const TileContext& ctx, const StainField& field, const ImageBuffer& src,
+                                       const Box2i& tile, const SourceGroups& groups, int layer,
+                                       const Layout& layout) const;
+    // The layers composited front to back: sums over the tile.
+    std::vector<float> compositeLayers(const TileContext& ctx, const StainField& field, const ImageBuffer& src,
+                                       const Box2i& tile, const SourceGroups& groups, const Layout& layout) const;
+    // The tile from its sums: scattered channels replaced, the others passed through.
+    static void resolve(TileContext& ctx, const ImageBuffer& src, const std::vector<float>& sums, const Layout& layout);
 
     OrdinaryInput ordinary_;
     bool energy_ = false;
     std::string quality_;
     bool reference_ = false;
-    // Per render, from resolveChannels().
-    std::vector<int> scattered_;
-    bool filmSpace_ = false;
 };
 
 }  // namespace filmcomp::nodes

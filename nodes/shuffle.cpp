@@ -9,7 +9,6 @@ struct ChannelSource {
     std::string name;
     std::string from;  // input channel name; empty = constant
     float constant = 0;
-    int index = -1;    // resolved in info()
 };
 
 class Shuffle final : public Node {
@@ -30,28 +29,37 @@ public:
     ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
         ImageInfo out = *in[0];
         out.channels.clear();
-        for (ChannelSource& s : sources_) {
-            if (!s.from.empty()) {
-                s.index = in[0]->channelIndex(s.from);
-                if (s.index < 0) fail("channel '" + s.name + "': the input has no channel '" + s.from + "'");
-            }
+        for (const ChannelSource& s : sources_) {
+            if (!s.from.empty() && in[0]->channelIndex(s.from) < 0)
+                fail("channel '" + s.name + "': the input has no channel '" + s.from + "'");
             out.channels.push_back(s.name);
         }
         return out;
     }
-    void compute(TileContext& ctx) const override {
+
+    // Per output channel, the input channel it copies (-1: its constant).
+    struct Indices : Plan {
+        std::vector<int> of;
+    };
+
+    PlanPtr prepare(PrepareContext& ctx) const override {
+        auto plan = std::make_shared<Indices>();
+        for (const ChannelSource& s : sources_) plan->of.push_back(s.from.empty() ? -1 : ctx.inputInfo(0).channelIndex(s.from));
+        return plan;
+    }
+
+    void compute(TileContext& ctx, const Plan& plan) const override {
+        const std::vector<int>& index = planAs<Indices>(plan).of;
         const ImageBuffer in = ctx.input(0, ctx.tile());
         ImageBuffer& out = ctx.output();
         const size_t nin = size_t(in.channels()), nout = sources_.size();
         for (size_t i = 0; i < out.pixelCount(); ++i)
             for (size_t c = 0; c < nout; ++c)
-                out.data()[i * nout + c] =
-                    sources_[c].index >= 0 ? in.data()[i * nin + size_t(sources_[c].index)] : sources_[c].constant;
+                out.data()[i * nout + c] = index[c] >= 0 ? in.data()[i * nin + size_t(index[c])] : sources_[c].constant;
     }
 
 private:
-    // Resolved once per graph in info(); the engine computes info before any tile.
-    mutable std::vector<ChannelSource> sources_;
+    std::vector<ChannelSource> sources_;
 };
 
 }  // namespace

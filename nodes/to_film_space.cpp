@@ -71,7 +71,7 @@ public:
         return out;
     }
 
-    void compute(TileContext& ctx) const override {
+    void compute(TileContext& ctx, const Plan& /*plan*/) const override {
         const ImageInfo& in = ctx.inputInfo(0);
         const ImageInfo::Rgb rgb = in.rgb();
         const int rgbIndex[3] = {rgb.r, rgb.g, rgb.b};

@@ -220,22 +220,20 @@ public:
     // Which channels the file takes and what colour space it holds depend on the image, known
     // from its ImageInfo only: settled here, before any of its pixels is computed, so a scene
     // that cannot be written fails at once.
-    void prepare(PrepareContext& ctx) override {
-        timestamps_ = ctx.settings().fileTimestamps;
-        plan_.reset();
+    PlanPtr prepare(PrepareContext& ctx) const override {
         const ImageInfo& info = ctx.outputInfo();
-        plan_.emplace(Plan{fileLayout(info), fileColor(info)});
+        return std::make_shared<FilePlan>(fileLayout(info), fileColor(info), ctx.settings().fileTimestamps);
     }
-    void compute(TileContext& ctx) const override { ctx.forwardInput(0); }
+    void compute(TileContext& ctx, const Plan& /*plan*/) const override { ctx.forwardInput(0); }
     bool isOutput() const override { return true; }
     std::vector<std::string> filesWritten() const override { return {path_.string()}; }
 
     // TemporaryOutput's errors name the file; the engine adds the node and its scene position.
-    void writeOutput(ImageBuffer image, const ImageInfo& info) const override {
-        if (!plan_) fail("written before prepare()");
-        const ImageBuffer pixels = filePixels(std::move(image), *plan_);
+    void writeOutput(ImageBuffer image, const Plan& plan, const OutputContext& ctx) const override {
+        const FilePlan& file = planAs<FilePlan>(plan);
+        const ImageBuffer pixels = filePixels(std::move(image), file);
         TemporaryOutput temporary(path_.string());
-        save(temporary, pixels, fileSpec(*plan_, info));
+        save(temporary, pixels, fileSpec(file, ctx.info()), ctx);
         temporary.commit();
     }
 
@@ -254,9 +252,11 @@ private:
     };
 
     // How this render's file is made, settled in prepare().
-    struct Plan {
+    struct FilePlan : Plan {
+        FilePlan(FileLayout l, FileColor c, bool t) : layout(std::move(l)), color(std::move(c)), timestamps(t) {}
         FileLayout layout;
         FileColor color;
+        bool timestamps;  // RenderSettings::fileTimestamps
     };
 
     WriteNode(const NodeDecl& decl, const NodeParams& params)
@@ -435,7 +435,7 @@ private:
 
     // The file's channels over the file's region, in the file's colour space, with alpha as the
     // format stores it.
-    ImageBuffer filePixels(ImageBuffer image, const Plan& plan) const {
+    ImageBuffer filePixels(ImageBuffer image, const FilePlan& plan) const {
         const FileLayout& layout = plan.layout;
         // The image itself when the file takes all its channels in order over its box: a 4K
         // frame is not copied just to be written.
@@ -453,7 +453,7 @@ private:
         return pixels;
     }
 
-    OIIO::ImageSpec fileSpec(const Plan& plan, const ImageInfo& info) const {
+    OIIO::ImageSpec fileSpec(const FilePlan& plan, const ImageInfo& info) const {
         const Box2i& box = plan.layout.region;
         OIIO::ImageSpec spec(box.width(), box.height(), int(plan.layout.names.size()), pixelType(bits_));
         spec.x = box.x0;
@@ -473,7 +473,7 @@ private:
         if (format_.kind == FileFormat::Kind::Exr) spec.attribute("compression", compression_);
         if (format_.kind == FileFormat::Kind::Jpeg)
             spec.attribute("compression", "jpeg:" + std::to_string(quality_));
-        setDateTime(spec);
+        setDateTime(spec, plan.timestamps);
         return spec;
     }
 
@@ -504,8 +504,8 @@ private:
     // spec holds one they write nothing for: TIFF skips a null string; EXR writes an empty
     // capDate, which OIIO reads back as no DateTime (every other value OIIO's EXR writer declines
     // is reported on stderr by Debian's OIIO, built with debug messages on).
-    void setDateTime(OIIO::ImageSpec& spec) const {
-        if (timestamps_) {
+    void setDateTime(OIIO::ImageSpec& spec, bool timestamps) const {
+        if (timestamps) {
             const std::time_t now = std::time(nullptr);
             std::tm local{};
             localtime_r(&now, &local);
@@ -524,28 +524,35 @@ private:
 
     // OIIO opens the temporary's open file (TemporaryOutput::reopenPath), never its name; the
     // format comes from the target's extension. (OIIO 2.4's TIFF writer cannot write through an
-    // IOProxy: libtiff reads back what it wrote.)
-    void save(const TemporaryOutput& temporary, const ImageBuffer& pixels, const OIIO::ImageSpec& spec) const {
+    // IOProxy: libtiff reads back what it wrote.) A render cancelled while OIIO writes stops it
+    // through OIIO's progress callback; the temporary then goes, and the render ends Cancelled.
+    void save(const TemporaryOutput& temporary, const ImageBuffer& pixels, const OIIO::ImageSpec& spec,
+              const OutputContext& ctx) const {
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path_.string());
         if (!out) fail(cannotWrite(OIIO::geterror()));
         const std::string& file = temporary.reopenPath();
         if (!out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
+        const OIIO::ProgressCallback abandon = [](void* opaque, float) {
+            return static_cast<const OutputContext*>(opaque)->cancelled();
+        };
+        void* opaque = const_cast<OutputContext*>(&ctx);
+        auto write = [&](OIIO::TypeDesc type, const void* data) {
+            return out->write_image(type, data, OIIO::AutoStride, OIIO::AutoStride, OIIO::AutoStride, abandon, opaque);
+        };
         bool written = false;
         switch (bits_) {
-            case Bits::U8:
-                written = out->write_image(OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels, 8).data());
-                break;
+            case Bits::U8: written = write(OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels, 8).data()); break;
             case Bits::U10:
             case Bits::U12:
             case Bits::U16:
-                written = out->write_image(OIIO::TypeDesc::UINT16,
-                                           quantise<uint16_t>(pixels, codeBits(bits_)).data());
+                written = write(OIIO::TypeDesc::UINT16, quantise<uint16_t>(pixels, codeBits(bits_)).data());
                 break;
             case Bits::Half:
             case Bits::Float:  // OIIO rounds float to half to nearest
-                written = out->write_image(OIIO::TypeDesc::FLOAT, pixels.data());
+                written = write(OIIO::TypeDesc::FLOAT, pixels.data());
                 break;
         }
+        if (ctx.cancelled()) throw Cancelled();
         if (!written || !out->close()) fail(cannotWrite(aboutTarget(out->geterror(), file)));
     }
 
@@ -585,9 +592,6 @@ private:
     std::string colorSpace_;                  // `colorspace:` in the config's spelling; empty = auto
     std::optional<DisplayView> displayView_;  // resolved; set when `display:` or `view:` is
     SourceLocation colorWhere_;               // of whichever of them was given
-    // Per render, set by prepare() (which the engine runs before writeOutput()).
-    bool timestamps_ = false;  // RenderSettings::fileTimestamps
-    std::optional<Plan> plan_;
 };
 
 // "EXR float, half; TIFF 16, 8, float; ...": what `bits` each format takes, its auto first.

@@ -85,7 +85,7 @@ nodes:
 )");
     RenderOptions o;
     o.tileSize = 32;
-    o.cacheBytes = 0;
+    o.cache = std::make_shared<Cache>(0);
     Engine engine(s.graph, o);
     engine.render("m");
     EXPECT_EQ(engine.stats().nodes.at("src").tiles, 16);
@@ -145,10 +145,7 @@ TEST(Engine, ChainsDeeperThanAnyStackRender) {
     // Tiles are computed by recursion; without checkpoints 3000 nodes overflowed an 8 MB stack
     // (the CLI's robustness suite renders 100000).
     for (int threads : {1, 2}) {
-        RenderOptions o;
-        o.threads = threads;
-        o.tileSize = 16;
-        Engine engine(gradeChain(5000), o);
+        Engine engine(gradeChain(5000), filmcomp::testing::isolatedOptions(threads, 16));
         const ImageBuffer out = engine.render("n5000");
         EXPECT_FLOAT_EQ(out.pixel(39, 23)[1], 0.5f);
         // Checkpoints compute tiles earlier, never twice.
@@ -220,12 +217,12 @@ nodes:
     o.tileSize = 32;
     o.threads = 1;
     const size_t tileBytes = 32 * 32 * 4 * sizeof(float);
-    o.cacheBytes = 3 * tileBytes;
+    o.cache = std::make_shared<Cache>(3 * tileBytes);
     Engine engine(s.graph, o);
     engine.render("same");
     EXPECT_EQ(engine.stats().nodes.at("same").skippedTiles, 16);
     const size_t held = engine.stats().cachedBytes;
-    EXPECT_LE(held, o.cacheBytes);
+    EXPECT_LE(held, o.cache->budgetBytes());
     // The source tiles still cached are those a second render does not compute again.
     engine.render("src");
     const long long kept = 16 - engine.stats().nodes.at("src").tiles;

@@ -534,9 +534,7 @@ void expectSameReadEverywhere(const std::string& file, const ImageBuffer& expect
     const auto graph = g.build();
     for (int tileSize : {8, 16, 40, 128})
         for (int threads : {1, 2}) {
-            RenderOptions options;
-            options.tileSize = tileSize;
-            options.threads = threads;
+            const RenderOptions options = filmcomp::testing::isolatedOptions(threads, tileSize);
             EXPECT_TRUE(filmcomp::testing::sameBits(Engine(graph, options).render("plate"), expected))
                 << file << " tile_size " << tileSize << ", " << threads << " threads";
         }

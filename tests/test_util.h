@@ -19,12 +19,19 @@ inline Scene sceneFromText(const std::string& yaml, const std::string& baseDir =
     return parseScene(yaml, "test.yaml", baseDir);
 }
 
-inline ImageBuffer renderNode(const Scene& scene, const std::string& id, int threads = 0, int tileSize = 128,
-                              const Box2i& region = {}) {
+// Options with a cache of their own: renders compared across thread counts must each compute
+// their tiles, not find the other's in the process-wide cache.
+inline RenderOptions isolatedOptions(int threads = 0, int tileSize = 128) {
     RenderOptions o;
     o.threads = threads;
     o.tileSize = tileSize;
-    Engine engine(scene.graph, o);
+    o.cache = std::make_shared<Cache>(size_t(1) << 30);
+    return o;
+}
+
+inline ImageBuffer renderNode(const Scene& scene, const std::string& id, int threads = 0, int tileSize = 128,
+                              const Box2i& region = {}) {
+    Engine engine(scene.graph, isolatedOptions(threads, tileSize));
     return engine.render(id, region);
 }
 

@@ -3,6 +3,7 @@
 #include <filmcomp/output_file.h>
 #include <filmcomp/scene.h>
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -164,7 +165,7 @@ RenderOptions renderOptions(const Options& o, const Scene& scene) {
     RenderOptions ro;
     ro.threads = o.threads >= 0 ? o.threads : scene.settings.threads;
     ro.tileSize = o.tileSize > 0 ? o.tileSize : scene.settings.tileSize;
-    ro.cacheBytes = size_t(scene.settings.cacheMegabytes * 1024 * 1024);
+    ro.cache = std::make_shared<Cache>(size_t(scene.settings.cacheMegabytes * 1024 * 1024));
     ro.maxImagePixels = scene.settings.maxImagePixels;
     ro.settings.camera = scene.settings.camera;
     ro.settings.fileTimestamps = o.timestamp;
@@ -211,7 +212,7 @@ void warnAboutCounts(const Engine& engine) {
     }
 }
 
-int render(const Options& o) {
+int render(const Options& o, const std::shared_ptr<const CancelToken>& cancel) {
     Scene scene = loadScene(o.scene, o.overrides);
     if (scene.graph->outputs().empty())
         throw Error("the scene has no output (Write) node to render", SourceLocation{o.scene, 0, 0});
@@ -219,6 +220,7 @@ int render(const Options& o) {
     RenderOptions ro = renderOptions(o, scene);
     ProgressBar bar(!o.quiet && isatty(STDERR_FILENO));
     ro.progress = [&bar](double f) { bar.update(f); };
+    ro.cancel = cancel;
     Engine engine(scene.graph, ro);
     try {
         engine.renderOutputs();
@@ -316,9 +318,10 @@ int main(int argc, char** argv) {
     }
     try {
         if (o.command == "render") {
-            // Ctrl-C or a farm's kill must not leave half-written outputs behind.
-            removeTemporaryOutputsOnSignal();
-            return render(o);
+            // Ctrl-C or a farm's kill stops the render, which leaves no half-written output behind.
+            static const auto cancel = std::make_shared<CancelToken>();
+            cancelOnSignal(*cancel);
+            return render(o, cancel);
         }
         if (o.command == "validate") {
             // Beyond parsing: every node's image description, so missing files and channel
@@ -332,6 +335,15 @@ int main(int argc, char** argv) {
         }
         if (o.command == "graph") return graphviz(o);
         return listNodes();
+    } catch (const Cancelled&) {
+        const int signal = cancellingSignal();
+        std::cerr << "filmcomp: render cancelled by " << (signal ? strsignal(signal) : "request") << "\n";
+        // Ended by the signal itself, as the shell expects of an interrupted program (130, 143).
+        if (signal) {
+            ::signal(signal, SIG_DFL);
+            ::raise(signal);
+        }
+        return kExitError;
     } catch (const std::bad_alloc&) {
         std::cerr << "filmcomp: error: out of memory\n";
         return kExitError;

@@ -7,6 +7,10 @@
 
 namespace filmcomp {
 
+// a / b rounded towards minus infinity (b > 0): the tile or coarse cell holding coordinate a,
+// negative coordinates included.
+constexpr int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
 struct Box2i {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 

@@ -1,9 +1,14 @@
 #pragma once
 // Pull-based, lazy, tiled evaluation. A request names nodes and regions; only the tiles they need,
-// transitively, are computed, in parallel with TBB, each exactly once per render, and results
-// are kept in a byte-budgeted cache keyed by (node hash, tile) for later renders.
+// transitively, are computed, in parallel with TBB, each exactly once however many renders ask,
+// and results are kept in a byte-budgeted Cache shared by every Engine of the process.
+//
+// An Engine renders one graph, one render at a time; any number of Engines may render one graph
+// (or graphs sharing nodes) at the same time, from different threads.
+#include <filmcomp/cache.h>
 #include <filmcomp/graph.h>
 
+#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
@@ -12,10 +17,24 @@
 
 namespace filmcomp {
 
+// Asks renders to stop: cancel() may be called from any thread, and from a signal handler (it is
+// one lock-free atomic store). Renders check it between tiles and inside long ones, and then end
+// by throwing Cancelled, leaving no output file behind.
+class CancelToken {
+public:
+    void cancel() { cancelled_.store(true, std::memory_order_relaxed); }
+    bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
+
+private:
+    std::atomic<bool> cancelled_{false};
+    static_assert(std::atomic<bool>::is_always_lock_free, "cancel() must be safe in a signal handler");
+};
+
 struct RenderOptions {
     int threads = 0;      // 0 = all cores
     int tileSize = 128;
-    size_t cacheBytes = size_t(1) << 30;  // what may stay cached once no pending request needs it
+    std::shared_ptr<Cache> cache;  // null = Cache::process()
+    std::shared_ptr<const CancelToken> cancel;  // null = renders run to the end
     // Largest data window of any node, in pixels (16384 x 16384 by default): checked when images
     // are described, before any pixel is allocated.
     int64_t maxImagePixels = int64_t(1) << 28;
@@ -35,7 +54,7 @@ struct NodeStats {
 struct RenderStats {
     std::map<std::string, NodeStats> nodes;  // every node of the graph, needed or not
     double seconds = 0;
-    size_t cachedBytes = 0;  // tile memory kept for later renders (at most RenderOptions::cacheBytes)
+    size_t cachedBytes = 0;  // tile memory the cache keeps for later renders (at most its budget)
     // Tile uses the demand pass counted that no consumer released: 0 after a render that finished,
     // which is how tests see that every tile was unpinned as soon as its last consumer was done.
     long long unreleasedTileUses = 0;

@@ -34,4 +34,10 @@ private:
     std::string nodeId_;
 };
 
+// A render stopped because it was asked to (RenderOptions::cancel): not a fault of the scene.
+class Cancelled : public Error {
+public:
+    Cancelled() : Error("the render was cancelled") {}
+};
+
 }  // namespace filmcomp

@@ -14,7 +14,7 @@ namespace filmcomp {
 class Graph {
 public:
     struct Entry {
-        std::unique_ptr<Node> node;
+        std::unique_ptr<const Node> node;  // never changes: renders keep their state in plans
         NodeDecl decl;
         std::vector<int> inputs;  // per input slot: index of the source node, -1 if unconnected
         uint64_t hash = 0;        // hash(type, parameters, input hashes): the cache identity
@@ -29,6 +29,13 @@ public:
     int find(const std::string& id) const;  // -1 when absent
     const std::vector<int>& topologicalOrder() const { return order_; }
     std::vector<int> outputs() const;  // the sink (Write) nodes, in declaration order
+
+    // The complete cache key of each of `nodes` (a topologically ordered, input-closed set; the
+    // others get 0) for a render with these settings and tile size: the node's hash mixed with
+    // what its pixels depend on besides parameters (Node::renderIdentity, and the size and
+    // modification time of every file it reads, looked at now) and its inputs' keys.
+    std::vector<uint64_t> renderKeys(const std::vector<int>& nodes, const RenderSettings& settings,
+                                     int tileSize) const;
 
 private:
     Graph() = default;

@@ -22,6 +22,8 @@ struct ImageInfo {
     // image has fewer than three channels and no such names.
     struct Rgb { int r = -1, g = -1, b = -1; bool valid() const { return r >= 0; } };
     Rgb rgb() const;
+    // Depth (Z) and film-space weights (film.*) are data: never colour, never grey.
+    static bool isDataChannel(const std::string& name);
 };
 
 // Interleaved float pixels over a box: value (x, y, c) is at ((y - box.y0) * width + x - box.x0)

@@ -75,6 +75,8 @@ public:
     virtual ImageBuffer input(size_t slot, const Box2i& region) = 0;
     // A line for `--stats` and `render -v`, e.g. why the node has nothing to do in this render.
     virtual void note(const std::string& text) = 0;
+    // Throws Cancelled once the render was asked to stop: long analyses call it now and then.
+    virtual void checkCancelled() const = 0;
 };
 
 class TileContext {
@@ -94,7 +96,35 @@ public:
     // Adds n to a per-render counter of this node (e.g. "non-finite input values replaced"); the
     // totals appear in the render's statistics and the CLI warns about them.
     virtual void count(const std::string& event, long long n) = 0;
+    // Throws Cancelled once the render was asked to stop: tiles that take long call it now and then.
+    virtual void checkCancelled() const = 0;
 };
+
+// What a sink sees while it writes the image it was handed.
+class OutputContext {
+public:
+    virtual ~OutputContext() = default;
+    virtual const ImageInfo& info() const = 0;  // the image's (the sink's input's)
+    // Whether the render was asked to stop: for writers that can abandon a file midway.
+    virtual bool cancelled() const = 0;
+};
+
+// What a node works out for one render before any of its tiles (a stain bank, a colour
+// transform, which channels to touch): made by prepare(), then only read, by every thread of
+// that render. Nodes themselves never change after construction, so any number of renders of
+// one graph may run at once, each with its own plans.
+struct Plan {
+    virtual ~Plan() = default;
+};
+using PlanPtr = std::shared_ptr<const Plan>;
+
+// A node's own plan type from the Plan the engine hands back to it.
+template <class P>
+const P& planAs(const Plan& plan) {
+    const P* own = dynamic_cast<const P*>(&plan);
+    if (!own) throw Error("internal: a node was handed a plan of another type");
+    return *own;
+}
 
 class Node {
 public:
@@ -114,13 +144,24 @@ public:
 
     // Region of definition and channels, from the inputs' (nullptr for unconnected slots).
     virtual ImageInfo info(const std::vector<const ImageInfo*>& inputs) const = 0;
-    // Once per render, before any tile of this node: whole-image analysis. May cache results in
-    // the node (renders of one graph are sequential).
-    virtual void prepare(PrepareContext& /*ctx*/) {}
+    // What, besides its parameters and inputs, this node's pixels depend on in a render: the
+    // settings it reads, the identity of the files it reads. Part of its tiles' cache key, so a
+    // changed file or setting is never served from tiles made before.
+    virtual std::string renderIdentity(const RenderSettings& /*settings*/) const { return {}; }
+    // Once per render that computes any of this node's tiles, before the first: whole-image
+    // analysis, settled into the plan the render hands to inputRegion() and compute(). Null
+    // (the default) stands for an empty plan.
+    virtual PlanPtr prepare(PrepareContext& /*ctx*/) const { return nullptr; }
     // Input region needed to compute `outputTile`; the default reads the same box (OpenFX's
     // "region of interest is the requested region"). Scatter nodes pad by their reach.
-    virtual Box2i inputRegion(size_t /*slot*/, const Box2i& outputTile) const { return outputTile; }
-    virtual void compute(TileContext& ctx) const = 0;
+    virtual Box2i inputRegion(size_t /*slot*/, const Box2i& outputTile, const Plan& /*plan*/) const {
+        return outputTile;
+    }
+    // OpenFX's isIdentity, asked before any input is fetched: the input slot whose tile this
+    // tile is unchanged (same channels and data window), or -1 to compute it. Such a tile pulls
+    // only that input tile, not the whole inputRegion().
+    virtual int identityInput(const Box2i& /*tile*/, const Plan& /*plan*/) const { return -1; }
+    virtual void compute(TileContext& ctx, const Plan& plan) const = 0;
 
     // Files this node reads and writes, as resolved paths. The graph refuses two nodes writing one
     // file and a node writing a file the graph reads; the CLI refuses --stats onto any of them.
@@ -130,7 +171,7 @@ public:
     // Sinks (Write): the engine assembles the input's whole data window and hands it over (by
     // value: a sink may convert it in place instead of holding a second frame).
     virtual bool isOutput() const { return false; }
-    virtual void writeOutput(ImageBuffer /*image*/, const ImageInfo& /*info*/) const {}
+    virtual void writeOutput(ImageBuffer /*image*/, const Plan& /*plan*/, const OutputContext& /*ctx*/) const {}
 
     [[noreturn]] void fail(const std::string& message) const { throw Error(message, where_, id_); }
 

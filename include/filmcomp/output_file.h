@@ -7,6 +7,8 @@
 
 namespace filmcomp {
 
+class CancelToken;
+
 // A temporary file beside `target`, removed unless committed. Its name keeps the target's
 // extension (OpenImageIO picks the format by it), stays within NAME_MAX however long the
 // target's name is, and is recognisable as filmcomp's, with the host and process that made it:
@@ -53,5 +55,12 @@ void writeFileAtomically(const std::string& target, const std::string& contents)
 // flight, then end the process by the same signal (so the shell sees 130, 143...). A signal that
 // is ignored (SIGHUP under nohup) or already has a handler of the program is left as it is.
 void removeTemporaryOutputsOnSignal();
+
+// The same handlers, but the first of those signals only cancels `token` (which must outlive the
+// handlers), so renders unwind by themselves: tiles stop, temporaries go, and the program then
+// ends by cancellingSignal(). A second signal, should a render not stop, ends the process as
+// removeTemporaryOutputsOnSignal() does.
+void cancelOnSignal(CancelToken& token);
+int cancellingSignal();  // the signal that cancelled `token`, 0 = none
 
 }  // namespace filmcomp

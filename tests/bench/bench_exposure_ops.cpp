@@ -41,6 +41,7 @@ void exposureOp(benchmark::State& state, int width, int height, const std::strin
         state.PauseTiming();
         filmcomp::RenderOptions options;
         options.threads = threads;
+        options.cache = std::make_shared<filmcomp::Cache>(size_t(1) << 30);  // nothing from the last iteration
         filmcomp::Engine engine(s.graph, options);
         engine.render("film");
         state.ResumeTiming();

@@ -39,7 +39,8 @@ void run(benchmark::State& state, const Values& v, bool defocus, bool ftz) {
     for (auto _ : state) {
         RenderOptions o;
         o.threads = 1;
-        Engine engine(s.graph, o);  // a new engine each time: nothing cached
+        o.cache = std::make_shared<Cache>(size_t(1) << 30);  // a cache of its own each time: nothing cached
+        Engine engine(s.graph, o);
         benchmark::DoNotOptimize(engine.render("out").data());
     }
     _mm_setcsr(csr);

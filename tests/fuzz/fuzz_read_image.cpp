@@ -53,7 +53,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     RenderOptions options;
     options.threads = 1;
     options.tileSize = 16;
-    options.cacheBytes = size_t(16) << 20;
+    options.cache = std::make_shared<Cache>(size_t(16) << 20);
     options.maxImagePixels = 256 * 256;
     try {
         GraphBuilder g;

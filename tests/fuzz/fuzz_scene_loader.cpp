@@ -155,7 +155,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         RenderOptions options;
         options.threads = 1;
         options.tileSize = 16;
-        options.cacheBytes = size_t(16) << 20;
+        options.cache = std::make_shared<Cache>(size_t(16) << 20);
         options.settings.camera = scene.settings.camera;
         Engine engine(scene.graph, options);
         const Graph& graph = *scene.graph;

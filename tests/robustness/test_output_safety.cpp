@@ -167,6 +167,30 @@ TEST(OutputSafety, SigintDuringTheWriteLeavesNoTemporaryAndThePreviousOutput) { 
 
 TEST(OutputSafety, SigtermDuringTheWriteLeavesNoTemporaryAndThePreviousOutput) { expectInterruptedCleanly(SIGTERM); }
 
+// A render whose tiles take minutes (500-px stains over a 4000 x 4000 frame): a signal must stop
+// it inside its tiles, not after them.
+std::string longComputeScene() {
+    return sceneHeader() + "  - {id: c, type: Checkerboard, size: [4000, 4000], square: 9}\n" +
+           "  - {id: film, type: ToFilmSpace, in: c}\n  - {id: blur, type: Defocus, in: film, size: 500}\n" +
+           "  - {id: back, type: FromFilmSpace, in: blur}\n  - {id: out, type: Write, in: back, file: out.exr}\n";
+}
+
+TEST(OutputSafety, SignalDuringTheComputationCancelsTheRender) {
+    for (int number : {SIGINT, SIGTERM}) {
+        RobustFolder f;
+        f.scene(longComputeScene());
+        BackgroundRender render(f.dir());
+        std::this_thread::sleep_for(std::chrono::seconds(2));  // past loading, into the tiles
+        render.signal(number);
+        const CliResult r = render.wait(kEndSeconds);
+        EXPECT_FALSE(r.timedOut) << "the render did not stop: " << r.out;
+        EXPECT_TRUE(r.signalled) << r.out;
+        EXPECT_EQ(r.status, 128 + number) << r.out;
+        EXPECT_EQ(temporariesIn(f.dir()), std::vector<std::string>{});
+        EXPECT_EQ(readBytes(f.path("out.exr")), plateExrBytes());
+    }
+}
+
 TEST(OutputSafety, SigkillLeftoverIsRemovedByTheNextRenderIntoTheFolder) {
     RobustFolder f;
     const CliResult r = interruptWrite(f, SIGKILL);

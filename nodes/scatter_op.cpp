@@ -93,9 +93,11 @@ void ReachGrid::forEachCell(const Box2i& box, Fn fn) const {
 }
 
 Box2i ReachGrid::sourcesReaching(const Box2i& tile, int maxReach) const {
+    // Of each cell, only the pixels within its reach of the tile.
     Box2i sources = tile;
     forEachCell(tile.padded(maxReach), [&](size_t i, const Box2i& cell) {
-        if (!intersect(cell.padded(cells_[i].reach), tile).empty()) sources = unite(sources, cell);
+        const Box2i reaching = intersect(cell, tile.padded(cells_[i].reach));
+        if (!reaching.empty()) sources = unite(sources, reaching);
     });
     return sources;
 }
@@ -103,7 +105,7 @@ Box2i ReachGrid::sourcesReaching(const Box2i& tile, int maxReach) const {
 bool ReachGrid::identityOver(const Box2i& tile, int maxReach) const {
     bool identity = true;
     forEachCell(tile.padded(maxReach), [&](size_t i, const Box2i& cell) {
-        if (!intersect(cell.padded(cells_[i].reach), tile).empty()) identity = identity && cells_[i].identity;
+        if (!intersect(cell, tile.padded(cells_[i].reach)).empty()) identity = identity && cells_[i].identity;
     });
     return identity;
 }

@@ -78,6 +78,10 @@ void registerAll() {
             1);
     add("Defocus/4096x2160/d128/exact/threads2", 4096, 2160, defocus(128, "exact", false), 2, 1);
     add("Defocus/4096x2160/d128/exact+occlusion/threads2", 4096, 2160, defocus(128, "exact", true), 2, 1);
+    // A shot mostly in focus: the nearest sixth of the depths blurs up to 128 px, the rest is
+    // sharp. What the per-cell reach saves: sharp tiles neither pull nor stain their neighbours.
+    add("Defocus/4096x2160/near128-rest-sharp/exact+occlusion/threads2", 4096, 2160,
+        "type: Defocus, curve: {points: [[1, 128], [2.5, 0], [10, 0]]}", 2, 1);
     for (int length : {8, 32, 128})
         add("MotionBlur/" + hd + "/length" + std::to_string(length) + "/threads2", 2048, 1080,
             "type: MotionBlur, length: " + std::to_string(length) + ", angle: 30", 2, 2);

@@ -15,8 +15,7 @@ option(FILMCOMP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FILMCOMP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 set(FILMCOMP_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread'")
 
-# Aggregate ParamSpec lists omit trailing fields on purpose.
-add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+add_compile_options(-Wall -Wextra -Wpedantic)
 if(FILMCOMP_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

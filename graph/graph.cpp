@@ -31,8 +31,8 @@ std::string knownKeys(const NodeType& type) {
     return list;
 }
 
-// The structural type check every declaration gets, from the type's ParamSpecs; nodes check
-// ranges and meaning themselves.
+// The structural type check every declaration gets, from the type's ParamSpecs; ranges are
+// checked as the node reads its parameters (NodeParams), meaning by the node itself.
 void checkParamKind(const ParamSpec& spec, const Value& v) {
     auto bad = [&](const std::string& expected) {
         throw Error("'" + spec.name + "': expected " + expected + ", got " + v.describe(), v.where);
@@ -140,13 +140,14 @@ std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const Nod
                 throw e.withContext(decl.id, decl.where);
             }
         }
+        const NodeParams params(decl, type->params);
         for (const ParamSpec& spec : type->params)
-            if (spec.required && !NodeParams(decl).has(spec.name))
+            if (spec.required && !params.has(spec.name))
                 throw Error("missing required key '" + spec.name + "' for " + decl.type, decl.where, decl.id);
 
         Entry entry;
         try {
-            entry.node = type->create(decl);
+            entry.node = type->create(params);
         } catch (const Error& e) {
             throw e.withContext(decl.id, decl.where);
         } catch (const std::exception& e) {

@@ -6,6 +6,87 @@
 
 namespace filmcomp {
 
+namespace {
+ParamSpec make(std::string name, ParamKind kind, Value byDefault, std::string doc) {
+    ParamSpec spec;
+    spec.name = std::move(name);
+    spec.kind = kind;
+    spec.byDefault = std::move(byDefault);
+    spec.doc = std::move(doc);
+    return spec;
+}
+}  // namespace
+
+ParamSpec ParamSpec::input(std::string name, std::string doc) {
+    return optionalInput(std::move(name), std::move(doc)).require();
+}
+ParamSpec ParamSpec::optionalInput(std::string name, std::string doc) {
+    return make(std::move(name), ParamKind::Input, {}, std::move(doc));
+}
+ParamSpec ParamSpec::number(std::string name, Value byDefault, std::string doc) {
+    return make(std::move(name), ParamKind::Number, std::move(byDefault), std::move(doc));
+}
+ParamSpec ParamSpec::integer(std::string name, Value byDefault, std::string doc) {
+    return make(std::move(name), ParamKind::Integer, std::move(byDefault), std::move(doc));
+}
+ParamSpec ParamSpec::boolean(std::string name, bool byDefault, std::string doc) {
+    return make(std::move(name), ParamKind::Bool, byDefault, std::move(doc));
+}
+ParamSpec ParamSpec::string(std::string name, Value byDefault, std::string doc) {
+    return make(std::move(name), ParamKind::String, std::move(byDefault), std::move(doc));
+}
+ParamSpec ParamSpec::choice(std::string name, std::vector<std::string> choices, std::string byDefault,
+                            std::string doc) {
+    ParamSpec spec = make(std::move(name), ParamKind::Enum, std::move(byDefault), std::move(doc));
+    spec.choices = std::move(choices);
+    return spec;
+}
+ParamSpec ParamSpec::list(std::string name, Value byDefault, std::string doc) {
+    return make(std::move(name), ParamKind::List, std::move(byDefault), std::move(doc));
+}
+ParamSpec ParamSpec::map(std::string name, Value byDefault, std::string doc) {
+    return make(std::move(name), ParamKind::Map, std::move(byDefault), std::move(doc));
+}
+ParamSpec ParamSpec::any(std::string name, Value byDefault, std::string doc) {
+    return make(std::move(name), ParamKind::Any, std::move(byDefault), std::move(doc));
+}
+
+ParamSpec& ParamSpec::require() {
+    required = true;
+    return *this;
+}
+
+ParamSpec& ParamSpec::range(double least, double most, std::string unitName) {
+    atLeast(least, std::move(unitName));
+    max = most;
+    return *this;
+}
+
+ParamSpec& ParamSpec::atLeast(double least, std::string unitName) {
+    min = least;
+    unit = std::move(unitName);
+    return *this;
+}
+
+ParamSpec& ParamSpec::note(std::string text) {
+    defaultNote = std::move(text);
+    return *this;
+}
+
+std::string ParamSpec::rangeText() const {
+    auto show = [&](double bound) { return Value(bound).str() + (unit.empty() ? "" : " " + unit); };
+    if (min && max) return "from " + Value(*min).str() + " to " + show(*max);
+    if (min) return "at least " + show(*min);
+    if (max) return "at most " + show(*max);
+    return "";
+}
+
+namespace {
+const std::vector<ParamSpec> kNoSpecs;
+}  // namespace
+
+NodeParams::NodeParams(const NodeDecl& decl) : NodeParams(decl, kNoSpecs) {}
+
 const Value* NodeParams::find(const std::string& name) const {
     for (const auto& [key, value] : decl_.params)
         if (key == name) return &value;
@@ -21,56 +102,65 @@ void NodeParams::fail(const std::string& name, const std::string& message) const
     throw Error("'" + name + "': " + message, where(name), decl_.id);
 }
 
-namespace {
-// Runs a typed read and re-labels its error with the parameter and node.
-template <class Read>
-auto readParam(const NodeParams& params, const std::string& name, Read read) {
-    try {
-        return read();
-    } catch (const Error& e) {
-        params.fail(name, e.message());
-    }
+const ParamSpec& NodeParams::spec(const std::string& name) const {
+    for (const ParamSpec& s : specs_)
+        if (s.name == name) return s;
+    throw std::logic_error("internal error: node type " + decl_.type + " reads parameter '" + name +
+                           "', which it does not declare");
 }
-}  // namespace
 
-double NodeParams::number(const std::string& name, double fallback) const {
+const Value& NodeParams::value(const std::string& name) const {
+    const ParamSpec& s = spec(name);
     const Value* v = find(name);
-    return v ? readParam(*this, name, [&] { return v->asFiniteNumber(); }) : fallback;
+    return v ? *v : s.byDefault;
 }
 
-int NodeParams::integer(const std::string& name, int fallback) const {
-    const Value* v = find(name);
-    return v ? readParam(*this, name, [&] { return v->asInt(); }) : fallback;
+const Value* NodeParams::mapKey(const std::string& name, const std::string& key) const {
+    const Value* v = value(name).find(key);
+    return v ? v : spec(name).byDefault.find(key);
 }
 
-bool NodeParams::boolean(const std::string& name, bool fallback) const {
-    const Value* v = find(name);
-    return v ? readParam(*this, name, [&] { return v->asBool(); }) : fallback;
+const Value& NodeParams::given(const std::string& name) const {
+    const Value& v = value(name);
+    if (v.isNull())
+        throw std::logic_error("internal error: node type " + decl_.type + " reads parameter '" + name +
+                               "', which has no default, without checking that it was given");
+    return v;
 }
 
-std::string NodeParams::string(const std::string& name, const std::string& fallback) const {
-    const Value* v = find(name);
-    if (!v) return fallback;
-    if (v->isNumber()) return v->canonical();  // e.g. `bits: 16`
-    return readParam(*this, name, [&] { return v->asString(); });
+double NodeParams::inRange(const std::string& name, double d) const {
+    const ParamSpec& s = spec(name);
+    if ((s.min && d < *s.min) || (s.max && d > *s.max))
+        fail(name, "must be " + s.rangeText() + ", got " + Value(d).str());
+    return d;
 }
 
-std::string NodeParams::choice(const std::string& name, const std::vector<std::string>& choices,
-                               const std::string& fallback) const {
-    std::string s = string(name, fallback);
-    if (std::find(choices.begin(), choices.end(), s) == choices.end()) {
-        std::string list;
-        for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-        fail(name, "'" + s + "' is not one of: " + list);
-    }
-    return s;
+double NodeParams::number(const std::string& name) const {
+    const Value& v = given(name);
+    return inRange(name, at(name, [&] { return v.asFiniteNumber(); }));
 }
 
-std::vector<double> NodeParams::numbers(const std::string& name, std::vector<double> fallback) const {
-    const Value* v = find(name);
-    if (!v) return fallback;
-    return readParam(*this, name, [&] {
-        std::vector<double> out = v->asNumbers();
+int NodeParams::integer(const std::string& name) const {
+    const Value& v = given(name);
+    return int(inRange(name, at(name, [&] { return v.asInt(); })));
+}
+
+bool NodeParams::boolean(const std::string& name) const {
+    const Value& v = given(name);
+    return at(name, [&] { return v.asBool(); });
+}
+
+std::string NodeParams::text(const std::string& name, const Value& v) const {
+    if (v.isNumber()) return v.canonical();  // e.g. `bits: 16`
+    return at(name, [&] { return v.asString(); });
+}
+
+std::string NodeParams::string(const std::string& name) const { return text(name, given(name)); }
+
+std::vector<double> NodeParams::numbers(const std::string& name) const {
+    const Value& v = given(name);
+    return at(name, [&] {
+        std::vector<double> out = v.asNumbers();
         for (double d : out)
             if (!std::isfinite(d)) throw Error("expected finite numbers");
         return out;
@@ -78,7 +168,8 @@ std::vector<double> NodeParams::numbers(const std::string& name, std::vector<dou
 }
 
 std::string NodeParams::path(const std::string& name) const {
-    std::string file = string(name, "");
+    const Value* v = find(name);
+    const std::string file = v ? text(name, *v) : "";
     if (file.empty()) fail(name, "a file path is required");
     // The operating system would end the path at the NUL: "safe.exr\0/../../x.exr" is not
     // the file it looks like.

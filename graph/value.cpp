@@ -122,28 +122,36 @@ const Value* Value::find(const std::string& key) const {
     return nullptr;
 }
 
-std::string Value::canonical() const {
+std::string Value::canonical() const { return text(true); }
+
+std::string Value::str() const { return text(false); }
+
+// Exact: every bit of a number and strings quoted, so no two values share a text. Otherwise
+// numbers to 15 digits (which round-trips what people type) and strings as they are.
+std::string Value::text(bool exact) const {
+    const int precision = exact ? 17 : 15;
     std::ostringstream os;
     switch (kind_) {
         case Kind::Null: os << "null"; break;
         case Kind::Bool: os << (number_ != 0 ? "true" : "false"); break;
-        case Kind::Number: os << std::setprecision(17) << number_; break;
+        case Kind::Number: os << std::setprecision(precision) << number_; break;
         case Kind::String: {
             double d;
-            if (untypedScalar_ && parseNumber(string_, d)) os << std::setprecision(17) << d;
-            else os << std::quoted(string_);
+            if (untypedScalar_ && parseNumber(string_, d)) os << std::setprecision(precision) << d;
+            else if (exact) os << std::quoted(string_);
+            else os << string_;
             break;
         }
         case Kind::List: {
             os << "[";
-            for (size_t i = 0; i < list_.size(); ++i) os << (i ? ", " : "") << list_[i].canonical();
+            for (size_t i = 0; i < list_.size(); ++i) os << (i ? ", " : "") << list_[i].text(exact);
             os << "]";
             break;
         }
         case Kind::Map: {
             os << "{";
             for (size_t i = 0; i < map_.size(); ++i)
-                os << (i ? ", " : "") << map_[i].first << ": " << map_[i].second.canonical();
+                os << (i ? ", " : "") << map_[i].first << ": " << map_[i].second.text(exact);
             os << "}";
             break;
         }

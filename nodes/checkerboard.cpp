@@ -8,14 +8,12 @@ namespace {
 
 class Checkerboard final : public Node {
 public:
-    explicit Checkerboard(const NodeDecl& decl) : Node(decl) {
-        NodeParams p(decl);
-        frame_ = sizeParam(p, "size", 1920, 1080);
-        square_ = p.integer("square", 64);
-        if (square_ < 1) p.fail("square", "must be at least 1 pixel");
-        colorA_ = rgbaParam(p, "color_a", 0.18, 1.0);
-        colorB_ = rgbaParam(p, "color_b", 0.8, 1.0);
-    }
+    explicit Checkerboard(const NodeParams& p)
+        : Node(p.decl()),
+          frame_(frameSize(p)),
+          square_(p.integer("square")),
+          colorA_(rgbaParam(p, "color_a", 1.0)),
+          colorB_(rgbaParam(p, "color_b", 1.0)) {}
     std::vector<std::string> inputSlots() const override { return {}; }
     ImageInfo info(const std::vector<const ImageInfo*>&) const override {
         return {frame_, frame_, {"R", "G", "B", "A"}, {}};
@@ -34,8 +32,8 @@ public:
 
 private:
     Box2i frame_;
-    int square_ = 64;
-    std::array<double, 4> colorA_{}, colorB_{};
+    int square_;
+    std::array<double, 4> colorA_, colorB_;
 };
 
 }  // namespace
@@ -43,11 +41,11 @@ private:
 NodeType checkerboardNodeType() {
     return {"Checkerboard",
             "Alternating squares of two colours.",
-            {{"size", ParamKind::List, "[1920, 1080]", "frame width and height in pixels"},
-             {"square", ParamKind::Integer, "64", "side of one square in pixels"},
-             {"color_a", ParamKind::Any, "0.18", "colour of the square at the origin"},
-             {"color_b", ParamKind::Any, "0.8", "colour of the other squares"}},
-            [](const NodeDecl& d) { return std::make_unique<Checkerboard>(d); }};
+            {frameSizeSpec(),
+             ParamSpec::integer("square", 64, "side of one square").atLeast(1, "px"),
+             ParamSpec::any("color_a", 0.18, "colour of the square at the origin"),
+             ParamSpec::any("color_b", 0.8, "colour of the other squares")},
+            [](const NodeParams& p) { return std::make_unique<Checkerboard>(p); }};
 }
 
 }  // namespace filmcomp::nodes

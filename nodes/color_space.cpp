@@ -9,16 +9,14 @@ namespace {
 
 class ColorSpaceNode final : public ColorOpNode {
 public:
-    explicit ColorSpaceNode(const NodeDecl& decl) : ColorSpaceNode(decl, NodeParams(decl)) {}
-
-private:
-    ColorSpaceNode(const NodeDecl& decl, const NodeParams& params)
-        : ColorOpNode(decl),
+    explicit ColorSpaceNode(const NodeParams& params)
+        : ColorOpNode(params.decl()),
           from_(checkedName(params, "from")),
           to_(checkedName(params, "to")),
           fromWhere_(params.where("from")),
           toWhere_(params.where("to")) {}
 
+private:
     ColorTransform makeTransform(const ImageInfo& input) const override {
         const std::string from = source(input);
         try {
@@ -36,9 +34,9 @@ private:
     // The config's spelling of the colour space parameter `name`, checked before any input is
     // known so the error points at the parameter that is wrong; empty when not given.
     static std::string checkedName(const NodeParams& params, const std::string& name) {
-        const std::string text = params.string(name, "");
-        if (text.empty()) return text;
-        return atParam(params, name, [&] { return requireColorSpace(*ocioConfig(), text); });
+        if (!params.has(name)) return "";
+        const std::string text = params.string(name);
+        return params.at(name, [&] { return requireColorSpace(*ocioConfig(), text); });
     }
 
     // `from:` when given: it overrides the input's tag, which is how data values (a raw image)
@@ -60,12 +58,13 @@ NodeType colorSpaceNodeType() {
                "is $OCIO, else filmcomp's own (linear, sRGB, Rec.709, ACEScg, ACES2065-1, raw). An "
                "image tagged as data (raw) is converted only when `from:` says what its values are.";
     type.params = {
-        {"in", ParamKind::Input, "", "the image to convert", true, {}},
-        {"from", ParamKind::String, "", "colour space the input is in; default: the one it carries "
-                                        "(oiio:ColorSpace, set by Read and every colour node)", false, {}},
-        {"to", ParamKind::String, "", "colour space to convert to, e.g. ACEScg", true, {}},
+        ParamSpec::input("in", "the image to convert"),
+        ParamSpec::string("from", {},
+                          "colour space the input is in (oiio:ColorSpace, set by Read and every colour node)")
+            .note("the input's"),
+        ParamSpec::string("to", {}, "colour space to convert to, e.g. ACEScg").require(),
     };
-    type.create = [](const NodeDecl& decl) { return std::make_unique<ColorSpaceNode>(decl); };
+    type.create = [](const NodeParams& params) { return std::make_unique<ColorSpaceNode>(params); };
     return type;
 }
 

@@ -8,11 +8,7 @@ namespace {
 
 class Constant final : public Node {
 public:
-    explicit Constant(const NodeDecl& decl) : Node(decl) {
-        NodeParams p(decl);
-        color_ = rgbaParam(p, "color", 0.0, 1.0);
-        frame_ = sizeParam(p, "size", 1920, 1080);
-    }
+    explicit Constant(const NodeParams& p) : Node(p.decl()), color_(rgbaParam(p, "color", 1.0)), frame_(frameSize(p)) {}
     std::vector<std::string> inputSlots() const override { return {}; }
     ImageInfo info(const std::vector<const ImageInfo*>&) const override {
         return {frame_, frame_, {"R", "G", "B", "A"}, {}};
@@ -25,7 +21,7 @@ public:
     }
 
 private:
-    std::array<double, 4> color_{};
+    std::array<double, 4> color_;
     Box2i frame_;
 };
 
@@ -34,9 +30,10 @@ private:
 NodeType constantNodeType() {
     return {"Constant",
             "A flat colour.",
-            {{"color", ParamKind::Any, "[0, 0, 0, 1]", "R, G, B or R, G, B, A (one number = grey)"},
-             {"size", ParamKind::List, "[1920, 1080]", "frame width and height in pixels"}},
-            [](const NodeDecl& d) { return std::make_unique<Constant>(d); }};
+            {ParamSpec::any("color", Value::List{0, 0, 0, 1},
+                            "R, G, B or R, G, B, A (one number = grey; A 1 unless given)"),
+             frameSizeSpec()},
+            [](const NodeParams& p) { return std::make_unique<Constant>(p); }};
 }
 
 }  // namespace filmcomp::nodes

@@ -10,9 +10,8 @@ namespace {
 
 class Crop final : public Node {
 public:
-    explicit Crop(const NodeDecl& decl) : Node(decl) {
-        NodeParams p(decl);
-        std::vector<double> b = p.numbers("box", {});
+    explicit Crop(const NodeParams& p) : Node(p.decl()) {
+        std::vector<double> b = p.numbers("box");
         if (b.size() != 4) p.fail("box", "expected [x0, y0, x1, y1] in pixels (y down, x1/y1 excluded)");
         for (double v : b) {
             if (v != std::floor(v)) p.fail("box", "expected whole pixel coordinates");
@@ -20,7 +19,7 @@ public:
         }
         box_ = {int(b[0]), int(b[1]), int(b[2]), int(b[3])};
         if (box_.empty()) p.fail("box", "is empty (x1 <= x0 or y1 <= y0)");
-        reformat_ = p.boolean("reformat", false);
+        reformat_ = p.boolean("reformat");
     }
     ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
         ImageInfo out = *in[0];
@@ -35,7 +34,7 @@ public:
 
 private:
     Box2i box_;
-    bool reformat_ = false;
+    bool reformat_;
 };
 
 }  // namespace
@@ -43,10 +42,10 @@ private:
 NodeType cropNodeType() {
     return {"Crop",
             "Keeps the pixels inside a box; with reformat the box also becomes the frame.",
-            {{"in", ParamKind::Input, "", "input image", true},
-             {"box", ParamKind::List, "", "[x0, y0, x1, y1] pixels, y down, x1/y1 excluded", true},
-             {"reformat", ParamKind::Bool, "false", "make the box the new display window"}},
-            [](const NodeDecl& d) { return std::make_unique<Crop>(d); }};
+            {ParamSpec::input("in", "input image"),
+             ParamSpec::list("box", {}, "[x0, y0, x1, y1] pixels, y down, x1/y1 excluded").require(),
+             ParamSpec::boolean("reformat", false, "make the box the new display window")},
+            [](const NodeParams& p) { return std::make_unique<Crop>(p); }};
 }
 
 }  // namespace filmcomp::nodes

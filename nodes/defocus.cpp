@@ -22,6 +22,9 @@ using kernels::ApertureShape;
 using kernels::Stain;
 using kernels::StainBank;
 
+// quality: preview's number of stain levels, unless `levels` is given.
+constexpr int kPreviewLevels = 32;
+
 // ---- Parameters -------------------------------------------------------------------------
 
 // The resolved path of the aperture image, "" when the aperture is not an image.
@@ -60,14 +63,13 @@ ApertureShape apertureFromImage(const std::string& file, const SourceLocation& w
 }
 
 ApertureShape readAperture(const NodeParams& p) {
-    const Value* a = p.find("aperture");
+    const Value& a = p.value("aperture");
     try {
-        if (!a) return ApertureShape::fromBezier(kernels::polygonAperture(6, 0, 0));
-        for (const auto& [key, v] : a->asMap())
+        for (const auto& [key, v] : a.asMap())
             if (key != "blades" && key != "rotation" && key != "roundness" && key != "bezier" && key != "image")
                 throw Error("unknown aperture key '" + key + "' (blades, rotation, roundness | bezier | image)", v.where);
-        if (const Value* bezier = a->find("bezier")) {
-            if (a->asMap().size() != 1) throw Error("'bezier' stands alone in an aperture", bezier->where);
+        if (const Value* bezier = a.find("bezier")) {
+            if (a.asMap().size() != 1) throw Error("'bezier' stands alone in an aperture", bezier->where);
             kernels::BezierPath path;
             for (const Value& pt : bezier->asList()) {
                 std::vector<double> xy = pt.asNumbers();
@@ -78,18 +80,19 @@ ApertureShape readAperture(const NodeParams& p) {
             }
             return ApertureShape::fromBezier(path);
         }
-        if (const Value* image = a->find("image")) {
-            if (a->asMap().size() != 1) throw Error("'image' stands alone in an aperture", image->where);
+        if (const Value* image = a.find("image")) {
+            if (a.asMap().size() != 1) throw Error("'image' stands alone in an aperture", image->where);
             return apertureFromImage(apertureImageFile(p), image->where);
         }
-        const Value* blades = a->find("blades");
-        const int n = blades ? blades->asInt() : 6;
+        // A polygon's keys left out keep the default aperture's values.
+        const Value* blades = p.mapKey("aperture", "blades");
+        const int n = blades->asInt();
         if (n != 0 && n < 3) throw Error("blades must be 0 (a circle) or at least 3", blades->where);
-        const Value* roundness = a->find("roundness");
-        const double r = roundness ? roundness->asFiniteNumber() : 0.0;
+        const Value* roundness = p.mapKey("aperture", "roundness");
+        const double r = roundness->asFiniteNumber();
         if (r < 0 || r > 1) throw Error("roundness goes from 0 (straight blades) to 1 (circle)", roundness->where);
-        const Value* rotation = a->find("rotation");
-        return ApertureShape::fromBezier(kernels::polygonAperture(n, rotation ? rotation->asFiniteNumber() : 0.0, r));
+        const double rotation = p.mapKey("aperture", "rotation")->asFiniteNumber();
+        return ApertureShape::fromBezier(kernels::polygonAperture(n, rotation, r));
     } catch (const std::invalid_argument& e) {
         p.fail("aperture", e.what());
     } catch (const Error& e) {
@@ -150,7 +153,7 @@ struct DepthCurve {
 };
 
 double unitsToMetres(const NodeParams& p) {
-    const std::string u = p.choice("depth_units", {"m", "cm", "mm", "in", "ft"}, "m");
+    const std::string u = p.string("depth_units");
     return u == "m" ? 1 : u == "cm" ? 0.01 : u == "mm" ? 0.001 : u == "in" ? 0.0254 : 0.3048;
 }
 
@@ -159,29 +162,17 @@ double unitsToMetres(const NodeParams& p) {
 
 class Defocus final : public ScatterOp {
 public:
-    explicit Defocus(const NodeDecl& decl)
-        : ScatterOp(decl, OrdinaryInput::Normalise, {"exact", "reference", "multires", "preview"}),
-          shape_(readAperture(NodeParams(decl))) {
-        NodeParams p(decl);
-        apertureFile_ = apertureImageFile(p);
-        depthChannel_ = p.string("depth_channel", "");
-        occlusionLayers_ = p.boolean("occlusion", true) ? p.integer("depth_layers", 16) : 1;
-        if (occlusionLayers_ < 1 || occlusionLayers_ > 64) p.fail("depth_layers", "must be from 1 to 64");
-        levels_ = p.integer("levels", quality() == "preview" ? 32 : 256);
-        if (levels_ < 2 || levels_ > 4096) p.fail("levels", "must be from 2 to 4096");
+    explicit Defocus(const NodeParams& p)
+        : ScatterOp(p, OrdinaryInput::Normalise), shape_(readAperture(p)), apertureFile_(apertureImageFile(p)) {
+        depthChannel_ = p.has("depth_channel") ? p.string("depth_channel") : "";
+        occlusionLayers_ = p.boolean("occlusion") ? p.integer("depth_layers") : 1;
+        // Preview's fewer levels are its own default; levels given are kept.
+        levels_ = quality() == "preview" && !p.has("levels") ? kPreviewLevels : p.integer("levels");
         // Diameters from which stains are scattered at 1/2 and 1/4 resolution.
         if (quality() == "multires") coarseFrom_ = {32, 96};
         if (quality() == "preview") coarseFrom_ = {8, 24};
-        if (p.has("max_size")) {
-            maxSize_ = p.number("max_size", 0);
-            if (maxSize_ < 0 || maxSize_ > kernels::kMaxStainDiameter)
-                p.fail("max_size", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter)) + " pixels");
-        }
-        if (p.has("size")) {
-            size_ = p.number("size", 0);
-            if (size_ < 0 || size_ > kernels::kMaxStainDiameter)
-                p.fail("size", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter)) + " pixels");
-        }
+        if (p.has("max_size")) maxSize_ = p.number("max_size");
+        if (p.has("size")) size_ = p.number("size");
         if (const Value* curve = p.find("curve")) {
             const Value* points = curve->find("points");
             if (!points || curve->asMap().size() != 1) p.fail("curve", "expected {points: [[depth, diameter], ...]}");
@@ -196,7 +187,7 @@ public:
                     c.points.emplace_back(zd[0], zd[1]);
                 }
             } catch (const Error& e) {
-                throw Error("'curve': " + e.message(), e.where(), decl.id);
+                throw Error("'curve': " + e.message(), e.where(), id());
             }
             if (c.points.empty()) p.fail("curve", "needs at least one point");
             curve_ = c;
@@ -211,7 +202,7 @@ public:
                 try {
                     lens_ = ThinLens::fromMap(*camera, metresPerUnit_);
                 } catch (const Error& e) {
-                    throw Error("'camera': " + e.message(), e.where(), decl.id);
+                    throw Error("'camera': " + e.message(), e.where(), id());
                 }
             }
         }
@@ -399,11 +390,11 @@ private:
 
     ApertureShape shape_;
     std::string apertureFile_;  // "" unless the aperture is an image
-    std::string depthChannel_;
-    int levels_ = 256;
+    std::string depthChannel_;  // "" = Z, or the depth input's only channel
+    int levels_;
     double size_ = 0;
     std::optional<double> maxSize_;
-    int occlusionLayers_ = 16;  // 1 = no occlusion (the paper)
+    int occlusionLayers_;  // 1 = no occlusion (the paper)
     std::optional<DepthCurve> curve_;
     std::optional<ThinLens> lens_;
     bool cameraFromScene_ = false;
@@ -429,35 +420,42 @@ private:
 }  // namespace
 
 NodeType defocusNodeType() {
+    const std::string preview = std::to_string(kPreviewLevels);
     std::vector<ParamSpec> params{
-        {"in", ParamKind::Input, "", "image to blur", true},
-             {"size", ParamKind::Number, "-", "constant stain diameter in px (corner to corner), when there is no depth"},
-             {"aperture", ParamKind::Map, "{blades: 6, rotation: 0, roundness: 0}",
-              "{blades: N (0 = circle), rotation: deg CCW, roundness: 0..1} | {bezier: [[x, y], ...]} | {image: FILE}"},
-             {"depth", ParamKind::Input, "-", "node whose Z (or only) channel is depth; default: the input's Z"},
-             {"depth_channel", ParamKind::String, "Z", "channel holding depth"},
-             {"curve", ParamKind::Map, "-", "depth -> diameter: {points: [[depth, diameter_px], ...]} (linear)"},
-             {"camera", ParamKind::Any, "-",
-              "thin lens {focal_length_mm, fstop, focus_distance, sensor_width_mm} or 'scene' (settings.camera)"},
-             {"depth_units", ParamKind::Enum, "m", "units of depth and focus_distance", false, {"m", "cm", "mm", "in", "ft"}},
-             {"max_size", ParamKind::Number, "frame's largest", "largest stain diameter; larger ones are clamped"},
-             {"levels", ParamKind::Integer, "256", "number of precomputed stains over [0, max_size] (preview: 32)"},
-             {"occlusion", ParamKind::Bool, "true",
-              "with depth: sources are scattered in depth layers composited front to back, so in-focus objects "
-              "hide the blur of what is behind them; false = the paper (all light mixes)"},
-             {"depth_layers", ParamKind::Integer, "16", "number of occlusion layers over the frame's depth range"}};
+        ParamSpec::input("in", "image to blur"),
+        ParamSpec::number("size", {}, "constant stain diameter (corner to corner), when there is no depth")
+            .range(0, kernels::kMaxStainDiameter, "px"),
+        ParamSpec::map("aperture", Value::map({{"blades", 6}, {"rotation", 0}, {"roundness", 0}}),
+                       "{blades: N (0 = circle), rotation: deg CCW, roundness: 0..1; a key left out keeps its "
+                       "default} | {bezier: [[x, y], ...]} | {image: FILE}"),
+        ParamSpec::optionalInput("depth", "node whose Z (or only) channel is depth").note("the input's Z"),
+        ParamSpec::string("depth_channel", {}, "channel holding depth").note("Z, or the depth input's only channel"),
+        ParamSpec::map("curve", {}, "depth -> diameter: {points: [[depth, diameter_px], ...]} (linear)"),
+        ParamSpec::any("camera", {},
+                       "thin lens {focal_length_mm, fstop, focus_distance, sensor_width_mm} or 'scene' (settings.camera)"),
+        ParamSpec::choice("depth_units", {"m", "cm", "mm", "in", "ft"}, "m", "units of depth and focus_distance"),
+        ParamSpec::number("max_size", {}, "largest stain diameter; larger ones are clamped")
+            .range(0, kernels::kMaxStainDiameter, "px")
+            .note("frame's largest"),
+        ParamSpec::integer("levels", 256, "number of precomputed stains over [0, max_size] (quality preview: " +
+                                              preview + ")")
+            .range(2, 4096),
+        ParamSpec::boolean("occlusion", true,
+                           "with depth: sources are scattered in depth layers composited front to back, so in-focus "
+                           "objects hide the blur of what is behind them; false = the paper (all light mixes)"),
+        ParamSpec::integer("depth_layers", 16, "number of occlusion layers over the frame's depth range").range(1, 64)};
     for (ParamSpec& spec : ScatterOp::scatterParamSpecs(
-             true,
+             OrdinaryInput::Normalise,
              "exact: span scatter (default); reference: brute-force splat; multires: stains >= 32 px at 1/2, "
-             ">= 96 px at 1/4 resolution; preview: 32 levels, stains >= 8 px at 1/2, >= 24 px at 1/4",
-             {"exact", "reference", "multires", "preview"}))
+             ">= 96 px at 1/4 resolution; preview: " + preview + " levels, stains >= 8 px at 1/2, >= 24 px at 1/4",
+             {"multires", "preview"}))
         params.push_back(std::move(spec));
     return {"Defocus",
             "Photographic depth-of-field blur: every pixel scatters through an aperture stain. On film-space "
             "input every weighted channel (incl. film.L) is scattered; on ordinary input the result is divided "
             "by the coverage that arrived. Z passes through unblurred.",
             std::move(params),
-            [](const NodeDecl& d) { return std::make_unique<Defocus>(d); }};
+            [](const NodeParams& p) { return std::make_unique<Defocus>(p); }};
 }
 
 }  // namespace filmcomp::nodes

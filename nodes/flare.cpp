@@ -13,28 +13,20 @@ namespace {
 
 class Flare final : public ScatterOp {
 public:
-    explicit Flare(const NodeDecl& decl) : ScatterOp(decl, OrdinaryInput::Add) {
-        NodeParams p(decl);
-        threshold_ = p.number("threshold", 1.0);
-        streaks_ = p.integer("streaks", 4);
-        if (streaks_ < 0 || streaks_ > 64) p.fail("streaks", "must be from 0 to 64");
-        length_ = p.number("length", 60);
-        if (length_ < 0 || length_ > kernels::kMaxStainDiameter / 2)
-            p.fail("length", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter / 2)) + " pixels");
-        angle_ = p.number("angle", 0);
-        falloff_ = p.number("falloff", 2);
-        if (falloff_ < 0) p.fail("falloff", "must not be negative");
-        gain_ = p.number("gain", 0.25);
-        if (gain_ < 0) p.fail("gain", "must not be negative");
-        if (const Value* glow = p.find("glow")) {
-            for (const auto& [key, v] : glow->asMap()) {
-                if (key == "size") glowSize_ = v.asFiniteNumber();
-                else if (key == "gain") glowGain_ = v.asFiniteNumber();
-                else p.fail("glow", "unknown key '" + key + "' (size, gain)");
-            }
-            if (glowSize_ < 0 || glowSize_ > kernels::kMaxStainDiameter) p.fail("glow", "size must be from 0 to 2048 px");
-            if (glowGain_ < 0) p.fail("glow", "gain must not be negative");
-        }
+    explicit Flare(const NodeParams& p)
+        : ScatterOp(p, OrdinaryInput::Add),
+          threshold_(p.number("threshold")),
+          length_(p.number("length")),
+          angle_(p.number("angle")),
+          falloff_(p.number("falloff")),
+          gain_(p.number("gain")),
+          streaks_(p.integer("streaks")) {
+        for (const auto& [key, v] : p.value("glow").asMap())
+            if (key != "size" && key != "gain") p.fail("glow", "unknown key '" + key + "' (size, gain)");
+        glowSize_ = p.mapKey("glow", "size")->asFiniteNumber();
+        glowGain_ = p.mapKey("glow", "gain")->asFiniteNumber();
+        if (glowSize_ < 0 || glowSize_ > kernels::kMaxStainDiameter) p.fail("glow", "size must be from 0 to 2048 px");
+        if (glowGain_ < 0) p.fail("glow", "gain must not be negative");
         stain_ = buildStain();
     }
 
@@ -113,9 +105,9 @@ private:
         return kernels::stainFromSpans(std::move(spans));
     }
 
-    double threshold_ = 1, length_ = 60, angle_ = 0, falloff_ = 2, gain_ = 0.25;
-    int streaks_ = 4;
-    double glowSize_ = 0, glowGain_ = 0.1;
+    double threshold_, length_, angle_, falloff_, gain_;
+    int streaks_;
+    double glowSize_, glowGain_;
     kernels::Stain stain_;
     // Per render.
     Luminance luminance_;
@@ -126,19 +118,21 @@ private:
 
 NodeType flareNodeType() {
     std::vector<ParamSpec> params{
-        {"in", ParamKind::Input, "", "image (film space or ordinary)", true},
-        {"threshold", ParamKind::Number, "1", "luminance (film.L in film space) above which a pixel emits"},
-        {"streaks", ParamKind::Integer, "4", "number of star rays (0 = none)"},
-        {"length", ParamKind::Number, "60", "ray length in px"},
-        {"angle", ParamKind::Number, "0", "direction of the first ray, degrees counter-clockwise from +x on screen"},
-        {"falloff", ParamKind::Number, "2", "ray weight = gain * (1 - r / length) ^ falloff"},
-        {"gain", ParamKind::Number, "0.25", "ray weight at the emitter"},
-        {"glow", ParamKind::Map, "-", "{size: diameter px, gain: g}: a soft halo, weight g * (1 - r / radius)^2"}};
-    for (ParamSpec& spec : ScatterOp::scatterParamSpecs(false)) params.push_back(std::move(spec));
+        ParamSpec::input("in", "image (film space or ordinary)"),
+        ParamSpec::number("threshold", 1, "luminance (film.L in film space) above which a pixel emits"),
+        ParamSpec::integer("streaks", 4, "number of star rays (0 = none)").range(0, 64),
+        ParamSpec::number("length", 60, "ray length").range(0, kernels::kMaxStainDiameter / 2, "px"),
+        ParamSpec::number("angle", 0, "direction of the first ray, degrees counter-clockwise from +x on screen"),
+        ParamSpec::number("falloff", 2, "ray weight = gain * (1 - r / length) ^ falloff").atLeast(0),
+        ParamSpec::number("gain", 0.25, "ray weight at the emitter").atLeast(0),
+        ParamSpec::map("glow", Value::map({{"size", 0}, {"gain", 0.1}}),
+                       "{size: diameter px, gain: g}: a soft halo, weight g * (1 - r / radius)^2 (size 0 = none); a "
+                       "key left out keeps its default")};
+    for (ParamSpec& spec : ScatterOp::scatterParamSpecs(OrdinaryInput::Add)) params.push_back(std::move(spec));
     return {"Flare",
             "Pixels above the threshold add star rays and a glow to every channel (film.L too, so on black a ray "
             "shows the source's colour); pixels below emit nothing, and tiles no emitter reaches pass through.",
-            std::move(params), [](const NodeDecl& d) { return std::make_unique<Flare>(d); }};
+            std::move(params), [](const NodeParams& p) { return std::make_unique<Flare>(p); }};
 }
 
 }  // namespace filmcomp::nodes

@@ -68,8 +68,8 @@ NodeType fromFilmSpaceNodeType() {
     return {"FromFilmSpace",
             "Back from film space: colour = F^-1(value / film.L), A = A / film.L, film.L dropped; "
             "black where film.L is below the smallest normal float (nothing but black arrived).",
-            {{"in", ParamKind::Input, "", "a film-space image (ToFilmSpace, then exposure-space ops)", true}},
-            [](const NodeDecl& d) { return std::make_unique<FromFilmSpace>(d); }};
+            {ParamSpec::input("in", "a film-space image (ToFilmSpace, then exposure-space ops)")},
+            [](const NodeParams& p) { return std::make_unique<FromFilmSpace>(p.decl()); }};
 }
 
 }  // namespace filmcomp::nodes

@@ -10,11 +10,12 @@ namespace {
 
 class Grade final : public Node {
 public:
-    explicit Grade(const NodeDecl& decl) : Node(decl) {
-        NodeParams p(decl);
-        gain_ = rgbaParam(p, "gain", 1.0, 1.0);
-        offset_ = rgbaParam(p, "offset", 0.0, 0.0);
-        gamma_ = rgbaParam(p, "gamma", 1.0, 1.0);
+    explicit Grade(const NodeParams& p)
+        : Node(p.decl()),
+          gain_(rgbaParam(p, "gain", 1.0)),
+          offset_(rgbaParam(p, "offset", 0.0)),
+          gamma_(rgbaParam(p, "gamma", 1.0)) {
+        // Per channel and excluding 0, which a spec's range cannot say.
         for (double g : gamma_)
             if (!(g > 0)) p.fail("gamma", "must be positive");
     }
@@ -41,7 +42,7 @@ public:
     }
 
 private:
-    std::array<double, 4> gain_{}, offset_{}, gamma_{};
+    std::array<double, 4> gain_, offset_, gamma_;
 };
 
 }  // namespace
@@ -49,11 +50,11 @@ private:
 NodeType gradeNodeType() {
     return {"Grade",
             "Per-channel gain, offset and gamma: out = (in * gain + offset) ^ (1 / gamma).",
-            {{"in", ParamKind::Input, "", "input image", true},
-             {"gain", ParamKind::Any, "1", "multiplier: one number or R, G, B(, A)"},
-             {"offset", ParamKind::Any, "0", "added after gain"},
-             {"gamma", ParamKind::Any, "1", "applied last; values <= 0 are kept linear"}},
-            [](const NodeDecl& d) { return std::make_unique<Grade>(d); }};
+            {ParamSpec::input("in", "input image"),
+             ParamSpec::any("gain", 1, "multiplier: one number or R, G, B(, A)"),
+             ParamSpec::any("offset", 0, "added after gain"),
+             ParamSpec::any("gamma", 1, "applied last, > 0; values <= 0 are kept linear")},
+            [](const NodeParams& p) { return std::make_unique<Grade>(p); }};
 }
 
 }  // namespace filmcomp::nodes

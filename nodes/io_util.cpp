@@ -52,6 +52,11 @@ ColorTransform::ColorTransform(const std::string& from, const DisplayView& displ
     }
 }
 
+DisplayView displayViewParams(const NodeParams& params) {
+    auto given = [&](const char* name) { return params.has(name) ? params.string(name) : std::string(); };
+    return {given("display"), given("view")};
+}
+
 void ColorTransform::apply(ImageBuffer& pixels, const ColorChannels& channels) const {
     if (isIdentity() || channels.color.empty()) return;
     // OCIO wants the three colour components of a pixel side by side, but ours sit at any

@@ -51,15 +51,7 @@ private:
 void premultiply(ImageBuffer& pixels, const ColorChannels& channels);
 void unpremultiply(ImageBuffer& pixels, const ColorChannels& channels);
 
-// Runs `make()` and re-throws its Error as pointing at parameter `name` of the node, so that
-// messages from helpers that know nothing of scene files still carry the file:line:column.
-template <typename Make>
-auto atParam(const NodeParams& params, const std::string& name, Make&& make) -> decltype(make()) {
-    try {
-        return make();
-    } catch (const Error& e) {
-        params.fail(name, e.message());
-    }
-}
+// The `display` and `view` parameters as given, unresolved: empty when left to the config.
+DisplayView displayViewParams(const NodeParams& params);
 
 }  // namespace filmcomp::nodes

@@ -13,9 +13,8 @@ enum class MergeOp { Over, Plus, Multiply };
 
 class Merge final : public Node {
 public:
-    explicit Merge(const NodeDecl& decl) : Node(decl) {
-        NodeParams p(decl);
-        const std::string op = p.choice("operation", {"over", "plus", "multiply"}, "over");
+    explicit Merge(const NodeParams& p) : Node(p.decl()) {
+        const std::string op = p.string("operation");
         op_ = op == "over" ? MergeOp::Over : op == "plus" ? MergeOp::Plus : MergeOp::Multiply;
     }
     std::vector<std::string> inputSlots() const override { return {"in", "b"}; }
@@ -101,10 +100,10 @@ NodeType mergeNodeType() {
             "B in another colour space than A is converted to A's, and the result is in A's; merging "
             "data (raw) with colour is an error. A channel one input lacks is 0 there (B without "
             "alpha is transparent, as in Nuke).",
-            {{"in", ParamKind::Input, "", "A: the foreground", true},
-             {"b", ParamKind::Input, "", "B: the background", true},
-             {"operation", ParamKind::Enum, "over", "over | plus | multiply", false, {"over", "plus", "multiply"}}},
-            [](const NodeDecl& d) { return std::make_unique<Merge>(d); }};
+            {ParamSpec::input("in", "A: the foreground"),
+             ParamSpec::input("b", "B: the background"),
+             ParamSpec::choice("operation", {"over", "plus", "multiply"}, "over", "how A and B combine (above)")},
+            [](const NodeParams& p) { return std::make_unique<Merge>(p); }};
 }
 
 }  // namespace filmcomp::nodes

@@ -13,7 +13,7 @@ namespace filmcomp::nodes {
 namespace {
 
 struct Shutter {
-    double open = -0.25, close = 0.25;  // in frames; the streak is centred on the pixel by default
+    double open = 0, close = 0;  // in frames
     double duration() const { return close - open; }
 };
 
@@ -26,39 +26,25 @@ Shutter readShutter(const Value& v) {
 
 class MotionBlur final : public ScatterOp {
 public:
-    explicit MotionBlur(const NodeDecl& decl) : ScatterOp(decl, OrdinaryInput::Normalise) {
-        NodeParams p(decl);
+    explicit MotionBlur(const NodeParams& p) : ScatterOp(p, OrdinaryInput::Normalise) {
         const bool constant = p.has("length") || p.has("angle");
         if (constant && p.has("vectors")) p.fail("vectors", "give either length/angle or vectors, not both");
         if (!constant && !p.has("vectors")) fail("needs length and angle (constant motion) or vectors (per pixel)");
         if (constant) {
-            const double length = p.number("length", 0);
-            if (length < 0 || length > kernels::kMaxStainDiameter)
-                p.fail("length", "must be from 0 to " + std::to_string(int(kernels::kMaxStainDiameter)) + " pixels");
-            const kernels::Direction d = kernels::screenDirection(p.number("angle", 0));
+            if (!p.has("length")) p.fail("angle", "needs length, the streak to point that way");
+            const double length = p.number("length");
+            const kernels::Direction d = kernels::screenDirection(p.number("angle"));
             constantStreak_ = {length * d.dx, length * d.dy};
         }
-        const std::vector<std::string> names = [&] {
-            const Value* v = p.find("vector_channels");
-            if (!v) return std::vector<std::string>{"u", "v"};
-            std::vector<std::string> out;
-            for (const Value& name : v->asList()) out.push_back(name.asString());
-            if (out.size() != 2) p.fail("vector_channels", "expected two channel names [u, v]");
-            return out;
-        }();
-        vectorChannels_ = names;
+        for (const Value& name : p.value("vector_channels").asList()) vectorChannels_.push_back(name.asString());
+        if (vectorChannels_.size() != 2) p.fail("vector_channels", "expected two channel names [u, v]");
         if (const Value* camera = p.find("camera")) {
             if (!camera->isString() || camera->asString() != "scene")
                 p.fail("camera", "MotionBlur takes 'camera: scene' (the shutter of settings.camera)");
             if (p.has("shutter")) p.fail("shutter", "give shutter or camera: scene, not both");
             shutterFromScene_ = true;
-        }
-        if (const Value* s = p.find("shutter")) {
-            try {
-                shutter_ = readShutter(*s);
-            } catch (const Error& e) {
-                p.fail("shutter", e.message());
-            }
+        } else {
+            shutter_ = p.at("shutter", [&] { return readShutter(p.value("shutter")); });
         }
     }
 
@@ -155,18 +141,21 @@ private:
 
 NodeType motionBlurNodeType() {
     std::vector<ParamSpec> params{
-        {"in", ParamKind::Input, "", "image to blur", true},
-        {"length", ParamKind::Number, "-", "constant motion: streak length in px over the whole shutter interval"},
-        {"angle", ParamKind::Number, "0", "constant motion: direction, degrees counter-clockwise from +x on screen"},
-        {"vectors", ParamKind::Input, "-", "per-pixel motion: node with u, v in px per frame (+v up on screen)"},
-        {"vector_channels", ParamKind::List, "[u, v]", "names of the vector channels"},
-        {"shutter", ParamKind::List, "[-0.25, 0.25]", "[open, close] in frames; [0, 0.5] puts the streak ahead"},
-        {"camera", ParamKind::String, "-", "'scene': take the shutter from settings.camera.shutter"}};
-    for (ParamSpec& spec : ScatterOp::scatterParamSpecs()) params.push_back(std::move(spec));
+        ParamSpec::input("in", "image to blur"),
+        ParamSpec::number("length", {}, "constant motion: streak length over the whole shutter interval")
+            .range(0, kernels::kMaxStainDiameter, "px"),
+        ParamSpec::number("angle", 0, "constant motion: direction, degrees counter-clockwise from +x on screen"),
+        ParamSpec::optionalInput("vectors", "per-pixel motion: node with u, v in px per frame (+v up on screen)"),
+        ParamSpec::list("vector_channels", Value::List{"u", "v"}, "names of the vector channels"),
+        ParamSpec::list("shutter", Value::List{-0.25, 0.25},
+                        "[open, close] in frames: the default centres the streak on the pixel, [0, 0.5] puts it "
+                        "ahead"),
+        ParamSpec::string("camera", {}, "'scene': take the shutter from settings.camera.shutter")};
+    for (ParamSpec& spec : ScatterOp::scatterParamSpecs(OrdinaryInput::Normalise)) params.push_back(std::move(spec));
     return {"MotionBlur",
             "Scatters each pixel along the exact rasterised path it travels while the shutter is open "
             "(pixels with centres on the segment, half-open along its major axis). Paths under a pixel leave it untouched.",
-            std::move(params), [](const NodeDecl& d) { return std::make_unique<MotionBlur>(d); }};
+            std::move(params), [](const NodeParams& p) { return std::make_unique<MotionBlur>(p); }};
 }
 
 }  // namespace filmcomp::nodes

@@ -9,17 +9,14 @@ namespace {
 
 class OcioDisplayNode final : public ColorOpNode {
 public:
-    explicit OcioDisplayNode(const NodeDecl& decl) : OcioDisplayNode(decl, NodeParams(decl)) {}
+    explicit OcioDisplayNode(const NodeParams& params)
+        : ColorOpNode(params.decl()), displayView_(displayViewParam(params)), where_(params.where("display")) {}
 
 private:
-    OcioDisplayNode(const NodeDecl& decl, const NodeParams& params)
-        : ColorOpNode(decl), displayView_(displayViewParam(params)), where_(params.where("display")) {}
-
     // Names are checked (and defaults resolved) before any input is known.
     static DisplayView displayViewParam(const NodeParams& params) {
-        const DisplayView asked{params.string("display", ""), params.string("view", "")};
-        return atParam(params, params.has("view") ? "view" : "display",
-                       [&] { return resolveDisplayView(*ocioConfig(), asked); });
+        const DisplayView asked = displayViewParams(params);
+        return params.at(params.has("view") ? "view" : "display", [&] { return resolveDisplayView(*ocioConfig(), asked); });
     }
 
     ColorTransform makeTransform(const ImageInfo& input) const override {
@@ -47,13 +44,11 @@ NodeType ocioDisplayNodeType() {
                "the colour space the input carries, and tags the result with the view's colour space, so "
                "a Write with colorspace: auto stores it as it is. Alpha and other channels pass unchanged.";
     type.params = {
-        {"in", ParamKind::Input, "", "the image to show", true, {}},
-        {"display", ParamKind::String, "", "OCIO display, e.g. sRGB; default: the config's default display",
-         false, {}},
-        {"view", ParamKind::String, "", "view of that display, e.g. Standard; default: the display's default view",
-         false, {}},
+        ParamSpec::input("in", "the image to show"),
+        ParamSpec::string("display", {}, "OCIO display, e.g. sRGB").note("the config's default display"),
+        ParamSpec::string("view", {}, "view of that display, e.g. Standard").note("the display's default view"),
     };
-    type.create = [](const NodeDecl& decl) { return std::make_unique<OcioDisplayNode>(decl); };
+    type.create = [](const NodeParams& params) { return std::make_unique<OcioDisplayNode>(params); };
     return type;
 }
 

@@ -20,11 +20,12 @@ void computePointwise(TileContext& ctx, PixelFn f) {
 }
 
 // A list of per-channel values given as one number (all of R, G, B) or 3 (R, G, B) or 4 (R, G,
-// B, A) numbers; the result always has 4 entries, alpha defaulting to `alphaDefault`.
-std::array<double, 4> rgbaParam(const NodeParams& params, const std::string& name, double fallback,
-                                double alphaDefault);
+// B, A) numbers; the result always has 4 entries, alpha `alphaDefault` unless given.
+std::array<double, 4> rgbaParam(const NodeParams& params, const std::string& name, double alphaDefault);
 
-// The 2-number `size: [width, height]` of generator nodes, checked against absurd values.
-Box2i sizeParam(const NodeParams& params, const std::string& name, int defaultWidth, int defaultHeight);
+// The `size: [width, height]` of generator nodes: its spec, and its value checked against absurd
+// sizes.
+ParamSpec frameSizeSpec();
+Box2i frameSize(const NodeParams& params);
 
 }  // namespace filmcomp::nodes

@@ -24,8 +24,8 @@ Box2i dataWindowOf(const OIIO::ImageSpec& spec) {
 
 class ReadNode final : public Node {
 public:
-    explicit ReadNode(const NodeDecl& decl)
-        : Node(decl), path_(NodeParams(decl).path("file")), colorSpace_(colorSpaceParam(NodeParams(decl))) {}
+    explicit ReadNode(const NodeParams& params)
+        : Node(params.decl()), path_(params.path("file")), colorSpace_(colorSpaceParam(params)) {}
 
     std::vector<std::string> inputSlots() const override { return {}; }
     std::vector<std::string> filesRead() const override { return {path_}; }
@@ -103,9 +103,9 @@ private:
     // Only the name is checked here: under "auto" the colour space depends on the file, which
     // need not exist before the render.
     static std::string colorSpaceParam(const NodeParams& params) {
-        const std::string name = params.string("colorspace", "auto");
+        const std::string name = params.string("colorspace");
         if (name == "auto") return name;
-        return atParam(params, "colorspace", [&] { return requireColorSpace(*ocioConfig(), name); });
+        return params.at("colorspace", [&] { return requireColorSpace(*ocioConfig(), name); });
     }
 
     // The colour space the file's pixels are in, and why; known only now under "auto", and
@@ -196,18 +196,16 @@ NodeType readNodeType() {
                "Colour conversion touches R, G, B (or one grey channel) only; unassociated alpha (PNG) "
                "is premultiplied after decoding.";
     type.params = {
-        {"file", ParamKind::String, "", "the image file; relative paths start at the scene file",
-         true, {}},
-        {"colorspace", ParamKind::String, "auto",
-         "colour space of the file, or auto: the name the file stores (filmcomp's EXR colorSpace "
-         "attribute, a PNG's oiio:ColorSpace text) when the config knows it; else a linear space with an "
-         "EXR's chromaticities; else the file's generic "
-         "tag (linear = role scene_linear, sRGB = the display-referred role); else a file rule of the "
-         "config; else role scene_linear for float pixels and, for 8/16-bit files, the first of the "
-         "roles matte_paint, texture_paint, color_picking that is not linear",
-         false, {}},
+        ParamSpec::string("file", {}, "the image file; relative paths start at the scene file").require(),
+        ParamSpec::string("colorspace", "auto",
+                          "colour space of the file, or auto: the name the file stores (filmcomp's EXR colorSpace "
+                          "attribute, a PNG's oiio:ColorSpace text) when the config knows it; else a linear space with an "
+                          "EXR's chromaticities; else the file's generic "
+                          "tag (linear = role scene_linear, sRGB = the display-referred role); else a file rule of the "
+                          "config; else role scene_linear for float pixels and, for 8/16-bit files, the first of the "
+                          "roles matte_paint, texture_paint, color_picking that is not linear"),
     };
-    type.create = [](const NodeDecl& decl) { return std::make_unique<ReadNode>(decl); };
+    type.create = [](const NodeParams& params) { return std::make_unique<ReadNode>(params); };
     return type;
 }
 

@@ -30,22 +30,22 @@ ExactAccumulator& threadAccumulator(const Box2i& tile, int channels) {
 
 }  // namespace
 
-ScatterOp::ScatterOp(const NodeDecl& decl, OrdinaryInput ordinary, std::vector<std::string> qualities)
-    : Node(decl), ordinary_(ordinary) {
-    NodeParams p(decl);
-    energy_ = p.choice("stain", {"binary", "energy"}, "binary") == "energy";
-    quality_ = p.choice("quality", qualities, "exact");
-    reference_ = quality_ == "reference";
-}
+ScatterOp::ScatterOp(const NodeParams& params, OrdinaryInput ordinary)
+    : Node(params.decl()),
+      ordinary_(ordinary),
+      energy_(ordinary == OrdinaryInput::Normalise && params.string("stain") == "energy"),
+      quality_(params.string("quality")),
+      reference_(quality_ == "reference") {}
 
-std::vector<ParamSpec> ScatterOp::scatterParamSpecs(bool withStainMode, const std::string& qualityDoc,
-                                                    std::vector<std::string> qualities) {
-    std::vector<ParamSpec> specs{{"quality", ParamKind::Enum, "exact", qualityDoc, false, std::move(qualities)}};
-    if (withStainMode)
-        specs.push_back({"stain", ParamKind::Enum, "binary",
-                         "binary: every covered pixel gets the full value (the paper); energy: value / stain area "
-                         "(light conserved)",
-                         false, {"binary", "energy"}});
+std::vector<ParamSpec> ScatterOp::scatterParamSpecs(OrdinaryInput ordinary, const std::string& qualityDoc,
+                                                    const std::vector<std::string>& moreQualities) {
+    std::vector<std::string> qualities{"exact", "reference"};
+    qualities.insert(qualities.end(), moreQualities.begin(), moreQualities.end());
+    std::vector<ParamSpec> specs{ParamSpec::choice("quality", std::move(qualities), "exact", qualityDoc)};
+    if (ordinary == OrdinaryInput::Normalise)
+        specs.push_back(ParamSpec::choice("stain", {"binary", "energy"}, "binary",
+                                          "binary: every covered pixel gets the full value (the paper); energy: "
+                                          "value / stain area (light conserved)"));
     return specs;
 }
 

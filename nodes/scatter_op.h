@@ -51,20 +51,20 @@ enum class OrdinaryInput {
 
 class ScatterOp : public Node {
 public:
-    // `qualities`: the accepted values of the `quality` parameter, "exact" (the default) and
-    // "reference" (brute-force splat) first; ops interpret any further ones in stains().
-    ScatterOp(const NodeDecl& decl, OrdinaryInput ordinary,
-              std::vector<std::string> qualities = {"exact", "reference"});
+    // Reads the parameters of scatterParamSpecs().
+    ScatterOp(const NodeParams& params, OrdinaryInput ordinary);
 
     Box2i inputRegion(size_t slot, const Box2i& tile) const override;
     void compute(TileContext& ctx) const final;
 
     // Common parameters, to append to an op's NodeType parameter list: `quality: exact |
-    // reference`, and `stain: binary | energy` for ops that move light rather than add it.
-    static std::vector<ParamSpec> scatterParamSpecs(bool withStainMode = true,
+    // reference`, and `stain: binary | energy` for ops that move light rather than add it
+    // (OrdinaryInput::Normalise). `moreQualities` are further values of `quality`, which the op
+    // interprets in stains().
+    static std::vector<ParamSpec> scatterParamSpecs(OrdinaryInput ordinary,
                                                     const std::string& qualityDoc =
                                                         "exact: span scatter; reference: brute-force splat (test oracle)",
-                                                    std::vector<std::string> qualities = {"exact", "reference"});
+                                                    const std::vector<std::string>& moreQualities = {});
 
 protected:
     const std::string& quality() const { return quality_; }

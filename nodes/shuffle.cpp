@@ -14,10 +14,8 @@ struct ChannelSource {
 
 class Shuffle final : public Node {
 public:
-    explicit Shuffle(const NodeDecl& decl) : Node(decl) {
-        NodeParams p(decl);
-        const Value* channels = p.find("channels");
-        for (const auto& [name, source] : channels->asMap()) {
+    explicit Shuffle(const NodeParams& p) : Node(p.decl()) {
+        for (const auto& [name, source] : p.value("channels").asMap()) {
             ChannelSource s;
             s.name = name;
             if (source.isNumber()) s.constant = float(source.asFiniteNumber());
@@ -59,9 +57,9 @@ private:
 NodeType shuffleNodeType() {
     return {"Shuffle",
             "Renames, copies, reorders or fills channels: channels: {R: G, G: R, B: B, A: 1}.",
-            {{"in", ParamKind::Input, "", "input image", true},
-             {"channels", ParamKind::Map, "", "output channel -> input channel name or constant", true}},
-            [](const NodeDecl& d) { return std::make_unique<Shuffle>(d); }};
+            {ParamSpec::input("in", "input image"),
+             ParamSpec::map("channels", {}, "output channel -> input channel name or constant").require()},
+            [](const NodeParams& p) { return std::make_unique<Shuffle>(p); }};
 }
 
 }  // namespace filmcomp::nodes

@@ -16,12 +16,11 @@ namespace {
 using kernels::FilmCurve;
 
 FilmCurve curveParam(const NodeParams& p) {
-    const Value* curve = p.find("curve");
-    if (!curve) return FilmCurve::gamma(2.2);
+    const Value& curve = p.value("curve");
     try {
-        const Value* gamma = curve->find("gamma");
-        const Value* points = curve->find("points");
-        if (curve->asMap().size() != 1 || (!gamma && !points))
+        const Value* gamma = curve.find("gamma");
+        const Value* points = curve.find("points");
+        if (curve.asMap().size() != 1 || (!gamma && !points))
             p.fail("curve", "expected {gamma: G} or {points: [[x, y], ...]}");
         if (gamma) return FilmCurve::gamma(gamma->asFiniteNumber());
         std::vector<std::pair<double, double>> pts;
@@ -41,9 +40,8 @@ FilmCurve curveParam(const NodeParams& p) {
 
 class ToFilmSpace final : public Node {
 public:
-    explicit ToFilmSpace(const NodeDecl& decl) : Node(decl), curve_(curveParam(NodeParams(decl))) {
-        NodeParams p(decl);
-        const std::vector<double> w = p.numbers("luminance", {0.3, 0.59, 0.11});
+    explicit ToFilmSpace(const NodeParams& p) : Node(p.decl()), curve_(curveParam(p)) {
+        const std::vector<double> w = p.numbers("luminance");
         if (w.size() != 3) p.fail("luminance", "expected 3 weights for R, G, B");
         for (int c = 0; c < 3; ++c) weights_[c] = w[size_t(c)];
         if (!(weights_[0] >= 0 && weights_[1] >= 0 && weights_[2] >= 0) ||
@@ -123,7 +121,7 @@ private:
     }
 
     FilmCurve curve_;
-    double weights_[3] = {0.3, 0.59, 0.11};
+    double weights_[3];
 };
 
 }  // namespace
@@ -133,11 +131,12 @@ NodeType toFilmSpaceNodeType() {
             "Into film (exposure) space: R, G, B -> L * F(value), A -> L * A, new channel film.L = L "
             "(never negative). NaN inputs become 0, Inf the largest float; pixels whose film values "
             "would exceed 1e30 are darkened (hue kept) to fit. Other channels (Z...) pass through.",
-            {{"in", ParamKind::Input, "", "input image", true},
-             {"curve", ParamKind::Map, "{gamma: 2.2}",
-              "F: {gamma: G} (sign-preserving x^G) or {points: [[x, y], ...]} (monotone curve, linear beyond the ends)"},
-             {"luminance", ParamKind::List, "[0.3, 0.59, 0.11]", "weights of R, G, B in L"}},
-            [](const NodeDecl& d) { return std::make_unique<ToFilmSpace>(d); }};
+            {ParamSpec::input("in", "input image"),
+             ParamSpec::map("curve", Value::map({{"gamma", 2.2}}),
+                            "F: {gamma: G} (sign-preserving x^G) or {points: [[x, y], ...]} (monotone curve, linear "
+                            "beyond the ends)"),
+             ParamSpec::list("luminance", Value::List{0.3, 0.59, 0.11}, "weights of R, G, B in L")},
+            [](const NodeParams& p) { return std::make_unique<ToFilmSpace>(p); }};
 }
 
 }  // namespace filmcomp::nodes

@@ -208,7 +208,28 @@ void clampToRgbe(ImageBuffer& pixels) {
 
 class WriteNode final : public Node {
 public:
-    explicit WriteNode(const NodeDecl& decl) : WriteNode(decl, NodeParams(decl)) {}
+    explicit WriteNode(const NodeParams& params)
+        : Node(params.decl()),
+          path_(params.path("file")),
+          format_(params.at("file", [&]() -> const FileFormat& { return formatOf(path_); })),
+          bits_(bitsParam(params)),
+          compression_(params.string("compression")),
+          quality_(params.integer("quality")),
+          channels_(channelsParam(params)),
+          channelsWhere_(params.where("channels")),
+          colorSpace_(colorSpaceParam(params)),
+          displayView_(displayViewParam(params)),
+          colorWhere_(params.where(params.has("colorspace") ? "colorspace" : params.has("display") ? "display" : "view")) {
+        if (params.has("compression") && format_.kind != FileFormat::Kind::Exr)
+            params.fail("compression", "compression applies to EXR files only; " + format_.name +
+                                           " files use their format's lossless default");
+        if (params.has("quality") && format_.kind != FileFormat::Kind::Jpeg)
+            params.fail("quality", "quality applies to JPEG files only");
+        if (!colorSpace_.empty() && displayView_)
+            params.fail("colorspace", "colorspace and display/view both choose what the file holds: give a "
+                                      "colour space to convert to, or a display and view (the file then holds "
+                                      "the view's colour space), not both");
+    }
 
     // The layout and colour plan are checked here too, so `validate` finds what `render` would.
     ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override {
@@ -259,32 +280,8 @@ private:
         FileColor color;
     };
 
-    WriteNode(const NodeDecl& decl, const NodeParams& params)
-        : Node(decl),
-          path_(params.path("file")),
-          format_(atParam(params, "file", [&]() -> const FileFormat& { return formatOf(path_); })),
-          bits_(bitsParam(params)),
-          compression_(params.choice("compression", kExrCompressions, "zip")),
-          quality_(params.integer("quality", 95)),
-          channels_(channelsParam(params)),
-          channelsWhere_(params.where("channels")),
-          colorSpace_(colorSpaceParam(params)),
-          displayView_(displayViewParam(params)),
-          colorWhere_(params.where(params.has("colorspace") ? "colorspace" : params.has("display") ? "display" : "view")) {
-        if (params.has("compression") && format_.kind != FileFormat::Kind::Exr)
-            params.fail("compression", "compression applies to EXR files only; " + format_.name +
-                                           " files use their format's lossless default");
-        if (params.has("quality") && format_.kind != FileFormat::Kind::Jpeg)
-            params.fail("quality", "quality applies to JPEG files only");
-        if (quality_ < 1 || quality_ > 100) params.fail("quality", "quality must be 1 to 100");
-        if (!colorSpace_.empty() && displayView_)
-            params.fail("colorspace", "colorspace and display/view both choose what the file holds: give a "
-                                      "colour space to convert to, or a display and view (the file then holds "
-                                      "the view's colour space), not both");
-    }
-
     Bits bitsParam(const NodeParams& params) const {
-        const std::string text = params.choice("bits", kBitsChoices, "auto");
+        const std::string text = params.string("bits");
         if (text == "auto") return format_.bits.front();
         const Bits bits = parseBits(text);
         if (std::find(format_.bits.begin(), format_.bits.end(), bits) == format_.bits.end()) {
@@ -300,8 +297,8 @@ private:
     // most of examples/chain.yaml's PNG transparent).
     ChannelRequest channelsParam(const NodeParams& params) const {
         using Preset = ChannelRequest::Preset;
-        const Value* value = params.find("channels");
-        if (!value || (value->isString() && value->asString() == "auto")) {
+        const Value& value = params.value("channels");
+        if (value.isString() && value.asString() == "auto") {
             const bool all = format_.layouts.empty() && isFloat(bits_);
             // TIFF's default depends on its bits.
             const std::string depth = format_.layouts.empty() ? bitsName(bits_) + (isFloat(bits_) ? " " : "-bit ") : "";
@@ -310,12 +307,12 @@ private:
                         format_.name + " files)",
                     {}};
         }
-        if (value->isString())
+        if (value.isString())
             for (const auto& [name, preset] : kChannelPresets)
-                if (value->asString() == name) return {preset, "channels: " + name, {}};
-        if (value->isList() && !value->asList().empty()) {
+                if (value.asString() == name) return {preset, "channels: " + name, {}};
+        if (value.isList() && !value.asList().empty()) {
             ChannelRequest request{Preset::Named, "channels: [", {}};
-            for (const Value& name : value->asList()) {
+            for (const Value& name : value.asList()) {
                 const std::string& text = name.asString();
                 if (std::find(request.names.begin(), request.names.end(), text) != request.names.end())
                     params.fail("channels", "channel '" + text + "' is listed twice");
@@ -325,27 +322,24 @@ private:
             return request;
         }
         params.fail("channels", "expected auto, rgb, rgba, all or a list of channel names, got " +
-                                    (value->isString() ? "'" + value->asString() + "'" : value->describe()));
+                                    (value.isString() ? "'" + value.asString() + "'" : value.describe()));
     }
 
     // The colour space `colorspace:` names, in the config's spelling; empty for auto, which
     // depends on the image (prepare()).
     std::string colorSpaceParam(const NodeParams& params) const {
-        const std::string name = params.string("colorspace", "auto");
+        const std::string name = params.string("colorspace");
         if (name == "auto") return "";
-        return atParam(params, "colorspace", [&] { return requireColorSpace(*ocioConfig(), name); });
+        return params.at("colorspace", [&] { return requireColorSpace(*ocioConfig(), name); });
     }
 
     std::optional<DisplayView> displayViewParam(const NodeParams& params) const {
         if (!params.has("display") && !params.has("view")) return std::nullopt;
         const OCIO::Config& config = *ocioConfig();
         // The display alone first, so that a wrong view is reported at `view`.
-        const DisplayView display = atParam(params, "display", [&] {
-            return resolveDisplayView(config, {params.string("display", ""), ""});
-        });
-        return atParam(params, "view", [&] {
-            return resolveDisplayView(config, {display.display, params.string("view", "")});
-        });
+        const DisplayView asked = displayViewParams(params);
+        const DisplayView display = params.at("display", [&] { return resolveDisplayView(config, {asked.display, ""}); });
+        return params.at("view", [&] { return resolveDisplayView(config, {display.display, asked.view}); });
     }
 
     FileLayout fileLayout(const ImageInfo& info) const {
@@ -627,34 +621,29 @@ NodeType writeNodeType() {
         "clamped to [0, 1] and rounded to the nearest code. Files carry no write time unless the "
         "render asks for it (`render --timestamp`), so one scene gives byte-identical files.";
     type.params = {
-        {"in", ParamKind::Input, "", "the image to write", true, {}},
-        {"file", ParamKind::String, "", "the file to write; relative paths start at the scene file",
-         true, {}},
-        {"bits", ParamKind::Enum, "auto",
-         "pixel type, auto = the first one each format holds: " + bitsPerFormat(), false, kBitsChoices},
-        {"channels", ParamKind::Any, "auto",
-         "rgb (R, G, B or one grey channel), rgba, all, or a list of the image's channel names; "
-         "auto = all for EXR and float TIFF, rgb for the other files (as Nuke's Write)",
-         false, {}},
-        {"compression", ParamKind::Enum, "zip", "EXR compression (EXR only)", false,
-         kExrCompressions},
-        {"colorspace", ParamKind::String, "auto",
-         "colour space of the file: auto = the image's own when it is data or already encoded; linear "
-         "light stays as it is in EXR, becomes scene_linear in float TIFF and HDR (which cannot name "
-         "it), and in integer files (8 to 16 bits) is encoded as its Read decoded it (PNG) or else to "
-         "the config's display-referred space (sRGB in the shipped config). Or an OCIO colour space "
-         "to convert to (data cannot be: say what colour it is with a ColorSpace node first)",
-         false, {}},
-        {"display", ParamKind::String, "",
-         "an OCIO display: the pixels go through its view transform instead of a colour space "
-         "conversion, and the file holds the view's colour space. With only `view` given, the "
-         "config's default display. Not with `colorspace`",
-         false, {}},
-        {"view", ParamKind::String, "", "the view of `display`, e.g. Standard; default: the display's default view",
-         false, {}},
-        {"quality", ParamKind::Integer, "95", "JPEG quality, 1 to 100 (JPEG only)", false, {}},
+        ParamSpec::input("in", "the image to write"),
+        ParamSpec::string("file", {}, "the file to write; relative paths start at the scene file").require(),
+        ParamSpec::choice("bits", kBitsChoices, "auto",
+                          "pixel type, auto = the first one each format holds: " + bitsPerFormat()),
+        ParamSpec::any("channels", "auto",
+                       "rgb (R, G, B or one grey channel), rgba, all, or a list of the image's channel names; "
+                       "auto = all for EXR and float TIFF, rgb for the other files (as Nuke's Write)"),
+        ParamSpec::choice("compression", kExrCompressions, "zip", "EXR compression (EXR only)"),
+        ParamSpec::string("colorspace", "auto",
+                          "colour space of the file: auto = the image's own when it is data or already encoded; "
+                          "linear light stays as it is in EXR, becomes scene_linear in float TIFF and HDR (which "
+                          "cannot name it), and in integer files (8 to 16 bits) is encoded as its Read decoded it "
+                          "(PNG) or else to the config's display-referred space (sRGB in the shipped config). Or an "
+                          "OCIO colour space to convert to (data cannot be: say what colour it is with a ColorSpace "
+                          "node first)"),
+        ParamSpec::string("display", {},
+                          "an OCIO display: the pixels go through its view transform instead of a colour space "
+                          "conversion, and the file holds the view's colour space. With only `view` given, the "
+                          "config's default display. Not with `colorspace`"),
+        ParamSpec::string("view", {}, "the view of `display`, e.g. Standard").note("the display's default view"),
+        ParamSpec::integer("quality", 95, "JPEG quality (JPEG only)").range(1, 100),
     };
-    type.create = [](const NodeDecl& decl) { return std::make_unique<WriteNode>(decl); };
+    type.create = [](const NodeParams& params) { return std::make_unique<WriteNode>(params); };
     return type;
 }
 

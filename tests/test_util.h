@@ -19,12 +19,16 @@ inline Scene sceneFromText(const std::string& yaml, const std::string& baseDir =
     return parseScene(yaml, "test.yaml", baseDir);
 }
 
-inline ImageBuffer renderNode(const Scene& scene, const std::string& id, int threads = 0, int tileSize = 128,
-                              const Box2i& region = {}) {
+inline RenderOptions renderOptions(int threads, int tileSize) {
     RenderOptions o;
     o.threads = threads;
     o.tileSize = tileSize;
-    Engine engine(scene.graph, o);
+    return o;
+}
+
+inline ImageBuffer renderNode(const Scene& scene, const std::string& id, int threads = 0, int tileSize = 128,
+                              const Box2i& region = {}) {
+    Engine engine(scene.graph, renderOptions(threads, tileSize));
     return engine.render(id, region);
 }
 

@@ -283,14 +283,28 @@ const char* kindName(ParamKind k) {
     return "value";
 }
 
+// What a parameter is when not given: its default, a computed one in words, or "-".
+std::string defaultText(const ParamSpec& p) {
+    if (!p.byDefault.isNull()) return p.byDefault.str();
+    return p.defaultNote.empty() ? "-" : p.defaultNote;
+}
+
+// The values a parameter takes beyond its kind: its choices or its range; "" when any.
+std::string valuesText(const ParamSpec& p) {
+    if (p.choices.empty()) return p.rangeText();
+    std::string text;
+    for (const std::string& c : p.choices) text += (text.empty() ? "one of " : ", ") + c;
+    return text;
+}
+
 int listNodes() {
     for (const NodeType& t : NodeRegistry::builtin().types()) {
         std::cout << t.name << "\n    " << t.doc << "\n";
         for (const ParamSpec& p : t.params) {
             std::cout << "    " << std::left << std::setw(16) << p.name << std::setw(9) << kindName(p.kind);
-            if (p.required) std::cout << "required  ";
-            else std::cout << "default " << (p.defaultText.empty() ? "-" : p.defaultText) << "  ";
-            std::cout << p.doc << "\n";
+            std::cout << (p.required ? "required" : "default " + defaultText(p));
+            if (!valuesText(p).empty()) std::cout << ", " << valuesText(p);
+            std::cout << "  " << p.doc << "\n";
         }
         std::cout << "\n";
     }

@@ -8,6 +8,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,13 +16,39 @@ namespace filmcomp {
 
 enum class ParamKind { Number, Integer, Bool, String, Enum, List, Map, Input, Any };
 
+// One parameter of a node type, declared once: the graph checks declarations against it,
+// NodeParams takes defaults and ranges from it and `filmcomp nodes` prints it. Built by the
+// factories below and refined in place, e.g.
+//   ParamSpec::integer("levels", 256, "number of precomputed stains").range(2, 4096)
 struct ParamSpec {
     std::string name;
     ParamKind kind = ParamKind::Any;
-    std::string defaultText;  // shown by `filmcomp nodes`; "" = no default
     std::string doc;
+    Value byDefault;          // the value when not given; null = no fixed default
+    std::string defaultNote;  // a default no Value can say, in words (e.g. "the frame's largest")
     bool required = false;
     std::vector<std::string> choices;  // for ParamKind::Enum
+    std::optional<double> min, max;    // for Number and Integer: inclusive bounds, absent = open
+    std::string unit;                  // of the bounds, e.g. "px"
+
+    static ParamSpec input(std::string name, std::string doc);  // a node id that must be given
+    static ParamSpec optionalInput(std::string name, std::string doc);
+    static ParamSpec number(std::string name, Value byDefault, std::string doc);
+    static ParamSpec integer(std::string name, Value byDefault, std::string doc);
+    static ParamSpec boolean(std::string name, bool byDefault, std::string doc);
+    static ParamSpec string(std::string name, Value byDefault, std::string doc);
+    static ParamSpec choice(std::string name, std::vector<std::string> choices, std::string byDefault,
+                            std::string doc);
+    static ParamSpec list(std::string name, Value byDefault, std::string doc);
+    static ParamSpec map(std::string name, Value byDefault, std::string doc);
+    static ParamSpec any(std::string name, Value byDefault, std::string doc);
+
+    ParamSpec& require();
+    ParamSpec& range(double least, double most, std::string unitName = "");
+    ParamSpec& atLeast(double least, std::string unitName = "");
+    ParamSpec& note(std::string text);  // sets defaultNote
+
+    std::string rangeText() const;  // "from 0 to 2048 px", "at least 1", ...; "" without bounds
 };
 
 // Everything a node is constructed from: its declaration plus where relative paths resolve.
@@ -33,26 +60,51 @@ struct NodeDecl {
     std::string baseDir;  // folder that relative file paths are relative to ("" = current dir)
 };
 
-// Read access to a declaration's parameters with defaults; errors point at the offending value.
+// A declaration read against its node type's parameters. The typed getters return the value
+// given or the spec's default, range-checked; errors point at the offending value. Reading a
+// parameter the type does not declare, or one without a default that is not given (check
+// has() first), is a programming error: std::logic_error.
 class NodeParams {
 public:
-    explicit NodeParams(const NodeDecl& decl) : decl_(decl) {}
+    NodeParams(const NodeDecl& decl, const std::vector<ParamSpec>& specs) : decl_(decl), specs_(specs) {}
+    // The declaration alone, for code outside the node (the graph, the CLI): what was written
+    // (find, has, where, path), no typed reads.
+    explicit NodeParams(const NodeDecl& decl);
+
     const NodeDecl& decl() const { return decl_; }
-    const Value* find(const std::string& name) const;
+    const Value* find(const std::string& name) const;  // as written; nullptr when absent
     bool has(const std::string& name) const { return find(name) != nullptr; }
-    double number(const std::string& name, double fallback) const;
-    int integer(const std::string& name, int fallback) const;
-    bool boolean(const std::string& name, bool fallback) const;
-    std::string string(const std::string& name, const std::string& fallback) const;
-    std::string choice(const std::string& name, const std::vector<std::string>& choices,
-                       const std::string& fallback) const;
-    std::vector<double> numbers(const std::string& name, std::vector<double> fallback) const;
+    const Value& value(const std::string& name) const;  // as written, else the default (maybe null)
+    // Key `key` of map parameter `name`: as written, else the default map's; nullptr when neither
+    // has it. So a map given in part keeps the defaults of the keys it leaves out.
+    const Value* mapKey(const std::string& name, const std::string& key) const;
+    double number(const std::string& name) const;
+    int integer(const std::string& name) const;
+    bool boolean(const std::string& name) const;
+    std::string string(const std::string& name) const;  // also an Enum's choice
+    std::vector<double> numbers(const std::string& name) const;
     std::string path(const std::string& name) const;  // required file path, resolved
     SourceLocation where(const std::string& name) const;  // the value's location, else the node's
     [[noreturn]] void fail(const std::string& name, const std::string& message) const;
 
+    // Runs `read()` and re-throws its Error as pointing at parameter `name`, so that messages of
+    // helpers that know nothing of scene files still carry the file:line:column.
+    template <typename Read>
+    auto at(const std::string& name, Read&& read) const -> decltype(read()) {
+        try {
+            return read();
+        } catch (const Error& e) {
+            fail(name, e.message());
+        }
+    }
+
 private:
+    const ParamSpec& spec(const std::string& name) const;
+    const Value& given(const std::string& name) const;  // value(), which must not be null
+    double inRange(const std::string& name, double d) const;
+    std::string text(const std::string& name, const Value& v) const;  // a string, or a number's digits
     const NodeDecl& decl_;
+    const std::vector<ParamSpec>& specs_;
 };
 
 // Per-render facts nodes may consult, e.g. the physical camera declared once in the scene.
@@ -144,7 +196,8 @@ struct NodeType {
     std::string name;
     std::string doc;
     std::vector<ParamSpec> params;  // every key the node accepts besides id/type
-    std::function<std::unique_ptr<Node>(const NodeDecl&)> create;
+    // Called by Graph::build with the declaration, checked against `params` and read through them.
+    std::function<std::unique_ptr<Node>(const NodeParams&)> create;
 };
 
 // The catalogue of node types. The built-in ones are listed in nodes/registry.cpp; embedding

@@ -48,11 +48,14 @@ public:
 
     const Value* find(const std::string& key) const;  // map lookup, nullptr when absent
     std::string describe() const;   // "a number", "a list", ... for messages
-    std::string canonical() const;  // stable text used for hashing and printing
+    std::string canonical() const;  // stable, exact text used for hashing
+    std::string str() const;        // as a scene would spell it, for people: 0.18, auto, [u, v]
 
     SourceLocation where;
 
 private:
+    std::string text(bool exact) const;
+
     Kind kind_ = Kind::Null;
     bool untypedScalar_ = false;
     double number_ = 0;

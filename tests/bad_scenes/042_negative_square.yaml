@@ -1,4 +1,4 @@
-# expect: node 'a': 'square': must be at least 1 pixel
+# expect: node 'a': 'square': must be at least 1 px, got -8
 # at: 5:41
 filmcomp: 1
 nodes:

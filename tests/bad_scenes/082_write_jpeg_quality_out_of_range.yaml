@@ -1,4 +1,4 @@
-# expect: node 'out': 'quality': quality must be 1 to 100
+# expect: node 'out': 'quality': must be from 1 to 100, got 500
 # at: 6:63
 filmcomp: 1
 nodes:

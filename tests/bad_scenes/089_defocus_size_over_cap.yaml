@@ -1,4 +1,4 @@
-# expect: node 'blur': 'size': must be from 0 to 2048 pixels
+# expect: node 'blur': 'size': must be from 0 to 2048 px, got 5000
 # at: 6:48
 filmcomp: 1
 nodes:

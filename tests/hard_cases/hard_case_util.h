@@ -18,6 +18,7 @@
 
 namespace filmcomp::hardcases {
 
+using filmcomp::testing::renderOptions;
 using filmcomp::testing::sameBits;
 using filmcomp::testing::sceneFromText;
 using filmcomp::testing::TempDir;

@@ -136,7 +136,7 @@ TEST(HardCase, DiameterOneIsTheIdentity) {
                                                "  - {id: op, in: film, " + std::string(op) + "}\n"
                                                "  - {id: plain, in: plate, " + std::string(op) + "}\n"));
         for (const auto& [id, source] : {std::pair<const char*, const char*>{"op", "film"}, {"plain", "plate"}}) {
-            Engine engine(s.graph, RenderOptions{0, 32});
+            Engine engine(s.graph, renderOptions(0, 32));
             const ImageBuffer b = engine.render(id);
             EXPECT_TRUE(sameBits(b, render(s, source, 0, 32))) << op << " " << id;
             const NodeStats& stats = engine.stats().nodes.at(id);
@@ -433,7 +433,7 @@ TEST(HardCase, DeterministicAcrossThreadsTilesAndRuns) {
             for (int threads : {1, 2, 8})
                 for (int tile : {16, 64, 256})
                     EXPECT_TRUE(sameBits(reference, render(s, id, threads, tile))) << what << " threads " << threads << " tile " << tile;
-            Engine engine(s.graph, RenderOptions{2, 64});
+            Engine engine(s.graph, renderOptions(2, 64));
             EXPECT_TRUE(sameBits(reference, engine.render(id))) << what;
             EXPECT_TRUE(sameBits(reference, engine.render(id))) << what << " (cached)";
         }

@@ -340,7 +340,7 @@ TEST(HardCase, NonFiniteInputsAreCounted) {
     const Scene s = filmScene(bad, scatterOps(9)[0]);
     for (int tile : {16, 64}) {
         for (const char* id : {"film", "plain"}) {
-            Engine engine(s.graph, RenderOptions{0, tile});
+            Engine engine(s.graph, renderOptions(0, tile));
             engine.render(std::string(id) == "film" ? "out" : "plain");
             const auto& counts = engine.stats().nodes.at(id).counts;
             EXPECT_EQ(counts.count(nodes::kNanEvent) ? counts.at(nodes::kNanEvent) : 0, 4) << id << " tile " << tile;

@@ -116,6 +116,8 @@ struct Engine::Impl {
         struct Pin {
             std::shared_ptr<CacheEntry> entry;
             std::atomic<long> uses{0};
+            std::vector<TileKey> inputs;  // the input tiles the demand pass pinned to compute it
+            std::atomic<bool> computedHere{false};
         };
         explicit Request(Impl& e) : engine(e) {}
         ~Request() {
@@ -281,6 +283,7 @@ struct Engine::Impl {
             });
             if (same >= 0) {
                 stack.push_back({same, item.tx, item.ty});
+                pin.inputs.push_back(key(same, item.tx, item.ty));
                 continue;
             }
             // A tile computes holding each input tile once, however many of its slots read it
@@ -292,7 +295,9 @@ struct Engine::Impl {
                 if (src < 0) continue;
                 const Box2i need = attributed(en, [&] { return en.node->inputRegion(slot, box, p); });
                 forEachTile(src, need, [&](int tx, int ty) {
-                    if (!slotsMayShare || inputs.insert(key(src, tx, ty)).second) stack.push_back({src, tx, ty});
+                    if (slotsMayShare && !inputs.insert(key(src, tx, ty)).second) return;
+                    stack.push_back({src, tx, ty});
+                    pin.inputs.push_back(key(src, tx, ty));
                 });
             }
         }
@@ -323,33 +328,47 @@ struct Engine::Impl {
         auto it = r.pins.find(k);
         if (it == r.pins.end()) {
             // Not demanded (cannot happen while inputRegion() and compute() agree): pinned just
-            // for this use.
-            std::shared_ptr<CacheEntry> e = cache.pin(k, 1);
-            TilePtr tile = fetchEntry(r, n, tx, ty, *e);
-            cache.unpin(k, e, 1);
-            return tile;
+            // for this use, and given back however the fetch ends.
+            struct JustThisUse {
+                TileCache& cache;
+                const TileKey& key;
+                std::shared_ptr<CacheEntry> entry;
+                ~JustThisUse() { cache.unpin(key, entry, 1); }
+            } use{cache, k, cache.pin(k, 1)};
+            return fetchEntry(r, n, tx, ty, *use.entry, nullptr);
         }
-        return fetchEntry(r, n, tx, ty, *it->second.entry);
+        return fetchEntry(r, n, tx, ty, *it->second.entry, &it->second);
     }
 
-    TilePtr fetchEntry(Request& r, int n, int tx, int ty, CacheEntry& e) {
+    TilePtr fetchEntry(Request& r, int n, int tx, int ty, CacheEntry& e, Request::Pin* pin) {
         tbb::collaborative_call_once(e.once, [&] {
+            if (pin) pin->computedHere.store(true);
             e.tile = compute(r, n, tx, ty, e);
             e.computed.store(true);
         });
         return e.tile;
     }
 
-    // One use of a tile the request demanded is done.
-    void release(Request& r, const TileKey& k) {
-        auto it = r.pins.find(k);
-        if (it == r.pins.end()) return;
-        Request::Pin& pin = it->second;
-        if (pin.uses.fetch_sub(1) <= 0) {
-            pin.uses.fetch_add(1);  // more fetches than demanded: nothing of ours to give back
-            return;
+    // One use of a tile the request demanded is done. When it was the last and the tile was
+    // computed elsewhere (by another render, or a nested request of prepare()), the uses the
+    // demand pass counted for computing it will never come: they are given back too, and so on
+    // up its inputs (without recursion: chains may be very long).
+    void release(Request& r, const TileKey& done) {
+        std::vector<TileKey> keys{done};
+        while (!keys.empty()) {
+            const TileKey k = keys.back();
+            keys.pop_back();
+            auto it = r.pins.find(k);
+            if (it == r.pins.end()) continue;
+            Request::Pin& pin = it->second;
+            const long before = pin.uses.fetch_sub(1);
+            if (before <= 0) {
+                pin.uses.fetch_add(1);  // more fetches than demanded: nothing of ours to give back
+                continue;
+            }
+            cache.unpin(k, pin.entry, 1);
+            if (before == 1 && !pin.computedHere.load()) keys.insert(keys.end(), pin.inputs.begin(), pin.inputs.end());
         }
-        cache.unpin(k, pin.entry, 1);
     }
 
     // Pixels of node n over `region` (zeros outside its data window): tiles fetched in parallel.

@@ -176,14 +176,16 @@ extern "C" void removeTemporariesAndDie(int number) {
 }
 
 // Set by cancelOnSignal(): the first signal cancels it instead of ending the process.
-CancelToken* g_cancelToken = nullptr;
+std::atomic<CancelToken*> g_cancelToken{nullptr};
 std::atomic<int> g_cancellingSignal{0};
-static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free atomics");
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<CancelToken*>::is_always_lock_free,
+              "the signal handler needs lock-free atomics");
 
 extern "C" void cancelOrDie(int number) {
     int none = 0;
-    if (g_cancelToken && g_cancellingSignal.compare_exchange_strong(none, number)) {
-        g_cancelToken->cancel();
+    CancelToken* token = g_cancelToken.load();
+    if (token && g_cancellingSignal.compare_exchange_strong(none, number)) {
+        token->cancel();
         return;
     }
     removeTemporariesAndDie(number);
@@ -289,7 +291,7 @@ void writeFileAtomically(const std::string& target, const std::string& contents)
 void removeTemporaryOutputsOnSignal() { install(removeTemporariesAndDie); }
 
 void cancelOnSignal(CancelToken& token) {
-    g_cancelToken = &token;
+    g_cancelToken.store(&token);
     install(cancelOrDie);
 }
 

@@ -27,4 +27,10 @@ Error Error::withContext(const std::string& nodeId, const SourceLocation& where)
                  nodeId_.empty() ? nodeId : nodeId_);
 }
 
+std::string listed(const std::vector<std::string>& names) {
+    std::string text;
+    for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
+    return text;
+}
+
 }  // namespace filmcomp

@@ -26,9 +26,9 @@ const ParamSpec* findSpec(const NodeType& type, const std::string& key) {
 }
 
 std::string knownKeys(const NodeType& type) {
-    std::string list = "id, type";
-    for (const ParamSpec& p : type.params) list += ", " + p.name;
-    return list;
+    std::vector<std::string> keys{"id", "type"};
+    for (const ParamSpec& p : type.params) keys.push_back(p.name);
+    return listed(keys);
 }
 
 // The structural type check every declaration gets, from the type's ParamSpecs; ranges are
@@ -55,11 +55,8 @@ void checkParamKind(const ParamSpec& spec, const Value& v) {
         case ParamKind::Enum: {
             std::string s = v.isString() || v.isNumber() ? v.canonical() : "";
             if (v.isString()) s = v.asString();
-            if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end()) {
-                std::string list;
-                for (const auto& c : spec.choices) list += (list.empty() ? "" : ", ") + c;
-                bad("one of " + list);
-            }
+            if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end())
+                bad("one of " + listed(spec.choices));
             break;
         }
         case ParamKind::List:
@@ -257,17 +254,14 @@ std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const Nod
     return graph;
 }
 
-namespace {
-// A file's contents as a render finds them: a rewritten file (new size, time or inode, as when
-// a tool renames a new file over it) is another input. A missing file gets a marker: reading it
-// fails with the real error.
+// A missing file gets a marker: reading it fails with the real error.
 std::string fileVersion(const std::string& path) {
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) return path + "|missing";
+    auto time = [](const timespec& t) { return std::to_string(t.tv_sec) + "." + std::to_string(t.tv_nsec); };
     return path + "|" + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino) + "|" + std::to_string(st.st_size) +
-           "|" + std::to_string(st.st_mtim.tv_sec) + "." + std::to_string(st.st_mtim.tv_nsec);
+           "|" + time(st.st_mtim) + "|" + time(st.st_ctim);
 }
-}  // namespace
 
 std::vector<uint64_t> Graph::renderKeys(const std::vector<int>& nodes, const RenderSettings& settings,
                                         int tileSize) const {

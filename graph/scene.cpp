@@ -224,11 +224,10 @@ const Value& required(const Value& map, const std::string& key, const std::strin
 
 void rejectUnknownKeys(const Value& map, const std::set<std::string>& known, const std::string& where) {
     for (const auto& [key, value] : map.asMap())
-        if (!known.count(key)) {
-            std::string list;
-            for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-            throw Error("unknown key '" + key + "' in " + where + " (accepted: " + list + ")", value.where);
-        }
+        if (!known.count(key))
+            throw Error("unknown key '" + key + "' in " + where + " (accepted: " +
+                            listed(std::vector<std::string>(known.begin(), known.end())) + ")",
+                        value.where);
 }
 
 SceneSettings readSettings(const Value* settings) {

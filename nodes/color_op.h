@@ -3,7 +3,7 @@
 // (ColorSpace, OCIODisplay): the transform depends on the colour space the input carries, so it
 // is checked in info() (errors before anything renders), built once per render in prepare(), and
 // applied to the colour channels of each tile; the output carries the transform's target space.
-#include "nodes/io_util.h"
+#include "nodes/color_transform.h"
 
 #include <filmcomp/node.h>
 

@@ -1,5 +1,7 @@
 #include "nodes/defocus.h"
 
+#include <filmcomp/graph.h>
+
 #include "nodes/image_file.h"
 #include "nodes/kernels/stain.h"
 #include "nodes/scatter_op.h"
@@ -163,7 +165,10 @@ double unitsToMetres(const NodeParams& p) {
 class Defocus final : public ScatterOp {
 public:
     explicit Defocus(const NodeParams& p)
-        : ScatterOp(p, OrdinaryInput::Normalise), shape_(readAperture(p)), apertureFile_(apertureImageFile(p)) {
+        : ScatterOp(p, OrdinaryInput::Normalise),
+          apertureFile_(apertureImageFile(p)),
+          apertureVersion_(apertureFile_.empty() ? "" : fileVersion(apertureFile_)),
+          shape_(readAperture(p)) {
         depthChannel_ = p.has("depth_channel") ? p.string("depth_channel") : "";
         occlusionLayers_ = p.boolean("occlusion") ? p.integer("depth_layers") : 1;
         // Preview's fewer levels are its own default; levels given are kept.
@@ -218,8 +223,11 @@ public:
         return apertureFile_.empty() ? std::vector<std::string>{} : std::vector<std::string>{apertureFile_};
     }
     bool inputOptional(size_t slot) const override { return slot == 1; }
+    // The aperture image as it was decoded, at construction: tiles made from an older shape
+    // must not be found by a graph built after the file changed (whose key has the same live
+    // file version).
     std::string renderIdentity(const RenderSettings& settings) const override {
-        return cameraFromScene_ ? settings.camera.canonical() : "";
+        return (cameraFromScene_ ? settings.camera.canonical() : "") + "|" + apertureVersion_;
     }
 
     ImageInfo info(const std::vector<const ImageInfo*>& in) const override {
@@ -278,7 +286,8 @@ public:
             scanInput(ctx, size_t(p.depthSlot), [&](int x, int y, const float* px) {
                 const float z = px[p.depthIndex];
                 const double diameter = std::fabs(signedDiameter(p, z));
-                p.cells.add(x, y, diameter);
+                // With depth in the image itself its values are seen too; else they are not.
+                p.cells.add(x, y, diameter, p.depthSlot == 0 && scatteredFinite(p, px));
                 largest = std::max(largest, diameter);
                 if (std::isfinite(z) && (!p.lens || z > 0)) {
                     nearest = std::min(nearest, double(z));
@@ -429,8 +438,9 @@ private:
         return out;
     }
 
+    std::string apertureFile_;     // "" unless the aperture is an image
+    std::string apertureVersion_;  // fileVersion() of it when shape_ was read
     ApertureShape shape_;
-    std::string apertureFile_;  // "" unless the aperture is an image
     std::string depthChannel_;  // "" = Z, or the depth input's only channel
     int levels_;
     double size_ = 0;

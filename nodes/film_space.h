@@ -16,6 +16,10 @@ inline const char* const kFilmLuminance = "film.L";           // the luminance-w
 // ~2^22 stains that can overlap one pixel cannot overflow either (1e30 * 2^22 < FLT_MAX).
 constexpr double kFilmSpaceLimit = 1e30;
 
+// The paper's digital luminance L = 0.3 R + 0.59 G + 0.11 B: ToFilmSpace's default weights, and
+// what Flare measures brightness by on ordinary images.
+constexpr double kPaperLuminance[3] = {0.3, 0.59, 0.11};
+
 inline bool isFilmSpace(const ImageInfo& info) { return info.metadata.count(kFilmCurveKey) > 0; }
 
 // Channels carrying L-weighted values (R, G, B, A and film.L) of a film-space image, in order.

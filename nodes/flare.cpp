@@ -45,7 +45,7 @@ public:
         plan->cells = ReachGrid(info.dataWindow);
         scanInput(ctx, 0, [&](int x, int y, const float* px) {
             emitters += emits(*plan, px);
-            plan->cells.add(x, y, plan->luminance.of(px));
+            plan->cells.add(x, y, plan->luminance.of(px), scatteredFinite(*plan, px));
         });
         std::ostringstream threshold;
         threshold << threshold_;
@@ -81,7 +81,10 @@ private:
             }
             return l;
         }
-        double of(const float* px) const { return film >= 0 ? px[film] : 0.3 * px[r] + 0.59 * px[g] + 0.11 * px[b]; }
+        double of(const float* px) const {
+            return film >= 0 ? px[film]
+                             : kPaperLuminance[0] * px[r] + kPaperLuminance[1] * px[g] + kPaperLuminance[2] * px[b];
+        }
     };
 
     // This render's measure of brightness (its reach is 0 when nothing emits).

@@ -1,6 +1,6 @@
 #include "nodes/merge.h"
 
-#include "nodes/io_util.h"
+#include "nodes/color_transform.h"
 
 #include <algorithm>
 #include <optional>

@@ -91,9 +91,9 @@ public:
             p.cells = ReachGrid(ctx.inputInfo(0).dataWindow);
             scanInput(ctx, 1, [&](int x, int y, const float* px) {
                 const double speed = std::hypot(double(px[p.u]), double(px[p.v]));
-                if (!std::isfinite(speed)) return;  // broken vectors: no motion
-                longest = std::max(longest, speed);
-                p.cells.add(x, y, speed);
+                // The image's own values are not seen here (this scans the vectors).
+                p.cells.add(x, y, std::isfinite(speed) ? speed : 0.0, false);
+                if (std::isfinite(speed)) longest = std::max(longest, speed);  // broken vectors: no motion
             });
             p.reach = reachOf(p.shutter, longest);
             p.cells.resolve([&](double fastest) {
@@ -132,8 +132,9 @@ public:
 private:
     // How far a pixel moving `speed` pixels per frame reaches: 0 for a path shorter than a pixel,
     // which leaves its pixel untouched.
+    // The margin keeps a path pathStain() finds a pixel long, by rounding, out of reach 0.
     static int reachOf(const Shutter& shutter, double speed) {
-        if (speed * shutter.duration() < 1) return 0;
+        if (speed * shutter.duration() < 1 - 1e-6) return 0;
         const double extent = speed * std::max(std::fabs(shutter.open), std::fabs(shutter.close));
         return int(std::min(std::ceil(extent) + 1, kernels::kMaxStainDiameter));
     }

@@ -1,7 +1,7 @@
 #include "nodes/read.h"
 
 #include "nodes/image_file.h"
-#include "nodes/io_util.h"
+#include "nodes/color_transform.h"
 
 #include <OpenImageIO/imageio.h>
 

@@ -67,18 +67,22 @@ void ScatterOp::resolveChannels(ScatterPlan& plan, const ImageInfo& input,
 ReachGrid::ReachGrid(const Box2i& window)
     : window_(window),
       columns_((window.width() + kCell - 1) / kCell),
-      measure_(size_t(columns_) * size_t((window.height() + kCell - 1) / kCell), -INFINITY) {}
+      measure_(size_t(columns_) * size_t((window.height() + kCell - 1) / kCell), -INFINITY),
+      finite_(measure_.size(), 1) {}
 
-void ReachGrid::add(int x, int y, double measure) {
+void ReachGrid::add(int x, int y, double measure, bool finite) {
     if (!window_.contains(x, y)) return;  // not a source (depth beyond the image)
-    double& largest = measure_[size_t((y - window_.y0) / kCell) * size_t(columns_) + size_t((x - window_.x0) / kCell)];
-    if (measure > largest) largest = measure;
+    const size_t cell = size_t((y - window_.y0) / kCell) * size_t(columns_) + size_t((x - window_.x0) / kCell);
+    if (measure > measure_[cell]) measure_[cell] = measure;
+    if (!finite) finite_[cell] = 0;
 }
 
 void ReachGrid::resolve(const std::function<CellStains(double)>& describe) {
     cells_.resize(measure_.size());
-    for (size_t i = 0; i < measure_.size(); ++i)
+    for (size_t i = 0; i < measure_.size(); ++i) {
         if (measure_[i] > -INFINITY) cells_[i] = describe(measure_[i]);
+        cells_[i].identity = cells_[i].identity && finite_[i];
+    }
 }
 
 template <class Fn>
@@ -115,13 +119,17 @@ Box2i ScatterOp::inputRegion(size_t, const Box2i& tile, const Plan& plan) const 
     return p.cells.empty() ? tile.padded(p.reach) : p.cells.sourcesReaching(tile, p.reach);
 }
 
-// Only film space, which ToFilmSpace made finite: an ordinary tile must still be looked at, since
-// its non-finite values are replaced (and counted) even where nothing moves.
+// Only where the op's analysis saw every source reaching the tile: their stains are the pixels
+// themselves and their values finite (compute() would replace others).
 int ScatterOp::identityInput(const Box2i& tile, const Plan& plan) const {
     const ScatterPlan& p = planAs<ScatterPlan>(plan);
-    if (!p.filmSpace) return -1;
-    if (p.reach == 0) return 0;
     return !p.cells.empty() && p.cells.identityOver(tile, p.reach) ? 0 : -1;
+}
+
+bool ScatterOp::scatteredFinite(const ScatterPlan& plan, const float* pixel) {
+    for (int c : plan.scattered)
+        if (!std::isfinite(pixel[c])) return false;
+    return true;
 }
 
 void ScatterOp::scanInput(PrepareContext& ctx, size_t slot,

@@ -57,8 +57,10 @@ public:
     bool empty() const { return cells_.empty(); }  // until resolve()
 
     // Records a source pixel's measure (its stain diameter, speed, brightness): cells keep the
-    // largest. NaN records nothing.
-    void add(int x, int y, double measure);
+    // largest; NaN records nothing. `finite`: the pixel's scattered values are known finite. A
+    // cell is identity only if all of its are, since non-finite values are replaced (and
+    // counted) by compute(), and a tile claimed identity would keep them.
+    void add(int x, int y, double measure, bool finite);
     // Each cell's reach and whether all its stains are the pixel itself, from its largest
     // measure; `describe` must not decrease the reach for a larger measure.
     struct CellStains {
@@ -79,6 +81,7 @@ private:
     Box2i window_;
     int columns_ = 0;
     std::vector<double> measure_;  // per cell, -inf = no source
+    std::vector<uint8_t> finite_;  // per cell: every value recorded was known finite
     std::vector<CellStains> cells_;
 };
 
@@ -122,6 +125,8 @@ protected:
     static void scanInput(PrepareContext& ctx, size_t slot,
                           const std::function<void(int x, int y, const float* pixel)>& visit);
 
+    // Whether a pixel of the input holds only finite values in the scattered channels.
+    static bool scatteredFinite(const ScatterPlan& plan, const float* pixel);
     // Called by the op's prepare(): decides which channels are scattered (every channel of a
     // film-space image that ToFilmSpace weighted; on ordinary images every channel but
     // `keepChannels`, which pass through like Z).

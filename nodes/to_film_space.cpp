@@ -135,7 +135,8 @@ NodeType toFilmSpaceNodeType() {
              ParamSpec::map("curve", Value::map({{"gamma", 2.2}}),
                             "F: {gamma: G} (sign-preserving x^G) or {points: [[x, y], ...]} (monotone curve, linear "
                             "beyond the ends)"),
-             ParamSpec::list("luminance", Value::List{0.3, 0.59, 0.11}, "weights of R, G, B in L")},
+             ParamSpec::list("luminance", Value::List{kPaperLuminance[0], kPaperLuminance[1], kPaperLuminance[2]},
+                             "weights of R, G, B in L")},
             [](const NodeParams& p) { return std::make_unique<ToFilmSpace>(p); }};
 }
 

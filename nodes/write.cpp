@@ -1,6 +1,6 @@
 #include "nodes/write.h"
 
-#include "nodes/io_util.h"
+#include "nodes/color_transform.h"
 
 #include <filmcomp/output_file.h>
 
@@ -95,14 +95,13 @@ const ColorLayout kRgb{false, false}, kRgba{false, true}, kGrey{true, false}, kG
 
 // "RGB, RGBA, Y (Y = one grey channel)"
 std::string describeLayouts(const std::vector<ColorLayout>& layouts) {
-    std::string text;
+    std::vector<std::string> names;
     bool grey = false;
     for (const ColorLayout& layout : layouts) {
-        std::string one;
-        for (const std::string& name : layout.names()) one += name;
-        text += (text.empty() ? "" : ", ") + one;
+        names.push_back(OIIO::Strutil::join(layout.names(), ""));
         grey = grey || layout.grey;
     }
+    const std::string text = OIIO::Strutil::join(names, ", ");
     return grey ? text + " (Y = one grey channel)" : text;
 }
 
@@ -137,16 +136,34 @@ const std::vector<FileFormat>& fileFormats() {
 }
 
 // The format named by the file's extension; throws Error listing the supported ones.
+// "float, half": the `bits` a format takes, its auto first.
+std::string bitsNames(const FileFormat& format) {
+    std::vector<std::string> names;
+    for (Bits bits : format.bits) names.push_back(bitsName(bits));
+    return OIIO::Strutil::join(names, ", ");
+}
+
+// "EXR float, half; TIFF 16, 8, float; ...": what `bits` each format takes.
+std::string bitsPerFormat() {
+    std::vector<std::string> formats;
+    for (const FileFormat& format : fileFormats()) formats.push_back(format.name + " " + bitsNames(format));
+    return OIIO::Strutil::join(formats, "; ");
+}
+
+std::string extensions() {
+    std::vector<std::string> all;
+    for (const FileFormat& format : fileFormats())
+        for (const std::string& extension : format.extensions) all.push_back(extension);
+    return OIIO::Strutil::join(all, ", ");
+}
+
 const FileFormat& formatOf(const fs::path& file) {
     const std::string extension = OIIO::Strutil::lower(file.extension().string());
-    std::string known;
     for (const FileFormat& format : fileFormats())
-        for (const std::string& candidate : format.extensions) {
+        for (const std::string& candidate : format.extensions)
             if (candidate == extension) return format;
-            known += (known.empty() ? "" : ", ") + candidate;
-        }
     throw Error("cannot tell the file format from the extension of '" + file.string() +
-                "' (supported: " + known + ")");
+                "' (supported: " + extensions() + ")");
 }
 
 // What `channels:` asks for: a preset, or channel names.
@@ -285,9 +302,7 @@ private:
         if (text == "auto") return format_.bits.front();
         const Bits bits = parseBits(text);
         if (std::find(format_.bits.begin(), format_.bits.end(), bits) == format_.bits.end()) {
-            std::string held;
-            for (Bits b : format_.bits) held += (held.empty() ? "" : ", ") + bitsName(b);
-            params.fail("bits", format_.name + " files hold bits " + held + ", not " + text);
+            params.fail("bits", format_.name + " files hold bits " + bitsNames(format_) + ", not " + text);
         }
         return bits;
     }
@@ -588,23 +603,6 @@ private:
     SourceLocation colorWhere_;               // of whichever of them was given
 };
 
-// "EXR float, half; TIFF 16, 8, float; ...": what `bits` each format takes, its auto first.
-std::string bitsPerFormat() {
-    std::string text;
-    for (const FileFormat& format : fileFormats()) {
-        std::vector<std::string> held;
-        for (Bits bits : format.bits) held.push_back(bitsName(bits));
-        text += (text.empty() ? "" : "; ") + format.name + " " + OIIO::Strutil::join(held, ", ");
-    }
-    return text;
-}
-
-std::string extensions() {
-    std::vector<std::string> all;
-    for (const FileFormat& format : fileFormats())
-        for (const std::string& extension : format.extensions) all.push_back(extension);
-    return OIIO::Strutil::join(all, ", ");
-}
 
 }  // namespace
 

@@ -4,7 +4,7 @@
 #include "tests/image_files.h"
 #include "tests/test_util.h"
 
-#include "nodes/io_util.h"
+#include "nodes/color_transform.h"
 
 #include <OpenImageIO/imageio.h>
 

@@ -2,7 +2,7 @@
 // ColorSpace node in a graph, and which config is used ($OCIO or the shipped one).
 #include "tests/test_util.h"
 
-#include "nodes/io_util.h"
+#include "nodes/color_transform.h"
 
 #include <cmath>
 #include <cstdlib>

@@ -246,3 +246,75 @@ TEST(RenderState, ATokenCancelledBeforehandComputesNoTile) {
 }
 
 }  // namespace
+
+namespace {
+
+// Tiles of a sharp region are their input (identityInput) only where every value is known
+// finite: a non-finite value made after ToFilmSpace (here by a Grade overflowing film space) is
+// replaced and counted as in a tile a blur reaches, so the tiling cannot change a bit.
+TEST(RenderState, IdentityTilesNeverKeepNonFiniteValues) {
+    TempDir dir;
+    writeExr(dir.file("plate.exr"), 160, 96, {"R", "G", "B", "Z"}, [](int x, int y, int c) {
+        if (c == 3) return x < 40 ? 1.0f : 4.0f;  // the left quarter blurs, the rest is sharp
+        return x == 100 && y == 50 ? 1e25f : 0.2f + 0.01f * float((x + 2 * y + c) % 7);
+    });
+    const Scene scene = sceneFromText("filmcomp: 1\nnodes:\n"
+                                      "  - {id: plate, type: Read, file: '" + dir.file("plate.exr") + "'}\n"
+                                      "  - {id: film, type: ToFilmSpace, in: plate}\n"
+                                      "  - {id: hot, type: Grade, in: film, gain: 1e10}\n"
+                                      "  - {id: blur, type: Defocus, in: hot, curve: {points: [[1, 20], [4, 0]]}}\n");
+    ImageBuffer reference;
+    for (int tile : {16, 37, 128}) {
+        Engine engine(scene.graph, isolatedOptions(2, tile));
+        const ImageBuffer out = engine.render("blur");
+        EXPECT_TRUE(std::isfinite(out.pixel(100, 50)[0])) << "tile size " << tile;
+        EXPECT_FALSE(engine.stats().nodes.at("blur").counts.empty()) << "tile size " << tile;
+        if (tile == 16) reference = out;
+        else EXPECT_TRUE(sameBits(out, reference)) << "tile size " << tile;
+    }
+}
+
+// A tile the demand pass expanded but another request computed (here the nested request of
+// Defocus's depth scan computes `withZ`, which Merge also reads directly) never uses the pins
+// counted for computing it: they are given back as soon as its last use is done.
+TEST(RenderState, PinsForATileComputedElsewhereAreGivenBack) {
+    const Scene scene = sceneFromText(R"(filmcomp: 1
+nodes:
+  - {id: src, type: Checkerboard, size: [160, 96], square: 6}
+  - {id: withZ, type: Shuffle, in: src, channels: {R: R, G: G, B: B, A: A, Z: 2}}
+  - {id: blur, type: Defocus, in: withZ, curve: {points: [[1, 0], [3, 9]]}}
+  - {id: both, type: Merge, in: blur, b: withZ, operation: plus}
+)");
+    Engine engine(scene.graph, isolatedOptions(2, 32));
+    engine.render("both");
+    EXPECT_EQ(engine.stats().unreleasedTileUses, 0);
+    EXPECT_EQ(engine.stats().nodes.at("withZ").tiles, 15);
+}
+
+// The aperture image is decoded when the graph is built: a graph built before the file changed
+// must not leave tiles that a graph built after it finds.
+TEST(RenderState, AnApertureImageChangedAfterBuildingIsNotServedToANewGraph) {
+    TempDir dir;
+    const std::string mask = dir.file("mask.exr");
+    auto writeMask = [&](int radius) {
+        writeExr(mask, 15, 15, {"Y"}, [radius](int x, int y, int) {
+            return std::abs(x - 7) <= radius && std::abs(y - 7) <= radius ? 1.0f : 0.0f;
+        });
+    };
+    writeMask(7);
+    const std::string yaml = "filmcomp: 1\nnodes:\n"
+                             "  - {id: src, type: Checkerboard, size: [96, 64], square: 11}\n"
+                             "  - {id: blur, type: Defocus, in: src, size: 15, aperture: {image: '" + mask + "'}}\n";
+    const auto cache = std::make_shared<Cache>(size_t(1) << 30);
+    RenderOptions o = isolatedOptions(2, 32);
+    o.cache = cache;
+    const Scene before = sceneFromText(yaml);
+    writeMask(3);
+    fs::last_write_time(mask, fs::last_write_time(mask) + std::chrono::seconds(2));
+    Engine(before.graph, o).render("blur");  // the old square, under the new file's version
+    const Scene after = sceneFromText(yaml);
+    const ImageBuffer got = Engine(after.graph, o).render("blur");
+    EXPECT_TRUE(sameBits(got, Engine(after.graph, isolatedOptions(2, 32)).render("blur")));
+}
+
+}  // namespace

@@ -333,9 +333,10 @@ int main(int argc, char** argv) {
     try {
         if (o.command == "render") {
             // Ctrl-C or a farm's kill stops the render, which leaves no half-written output behind.
-            static const auto cancel = std::make_shared<CancelToken>();
-            cancelOnSignal(*cancel);
-            return render(o, cancel);
+            // Never destroyed: the handlers may run while the program ends.
+            static CancelToken* const token = new CancelToken;
+            cancelOnSignal(*token);
+            return render(o, std::shared_ptr<const CancelToken>(token, [](const CancelToken*) {}));
         }
         if (o.command == "validate") {
             // Beyond parsing: every node's image description, so missing files and channel

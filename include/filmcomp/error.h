@@ -4,6 +4,7 @@
 // location empty and the message still names the node.
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace filmcomp {
 
@@ -33,6 +34,9 @@ private:
     SourceLocation where_;
     std::string nodeId_;
 };
+
+// "a, b, c": the names an error message lists (known keys, choices, colour spaces).
+std::string listed(const std::vector<std::string>& names);
 
 // A render stopped because it was asked to (RenderOptions::cancel): not a fault of the scene.
 class Cancelled : public Error {

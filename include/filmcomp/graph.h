@@ -47,6 +47,10 @@ private:
 // Whether two paths name one file, existing or not (through symlinks, "..", hard links).
 bool sameFile(const std::string& a, const std::string& b);
 
+// A file's contents as found now: path, device and inode, size, modification and change times
+// (a tool renaming a new file over it, or rewriting it in place, gives another version).
+std::string fileVersion(const std::string& path);
+
 // Convenience for building graphs in code without a scene file:
 //   GraphBuilder g;
 //   g.add("plate", "Checkerboard", {{"size", Value(Value::List{512, 512})}});

@@ -1,7 +1,7 @@
 #pragma once
-// Colour management shared by Read, Write and ColorSpace: the OpenColorIO config, the colour
-// spaces files are assumed to be in, and colour conversions applied to the colour channels of an
-// image while every other channel (alpha, depth, ...) passes untouched.
+// Colour conversions applied to the colour channels of an image while every other channel (alpha,
+// depth, ...) passes untouched, shared by Read, Write, Merge and the colour nodes; the policy
+// (which config, which spaces files are in) is color_management.h's.
 #include "nodes/color_management.h"
 
 #include <filmcomp/error.h>

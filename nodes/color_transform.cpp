@@ -1,4 +1,4 @@
-#include "nodes/io_util.h"
+#include "nodes/color_transform.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -14,11 +14,10 @@ ColorChannels ColorChannels::of(const ImageInfo& info) {
     } else {
         // A greyscale file (one luminance channel, maybe with alpha) still needs its transfer
         // curve decoded, or 8-bit grey PNGs would enter the graph display-encoded. Depth (Z) and
-        // film-space weights are data, never grey: as for ImageInfo::rgb(). Two or more other
-        // channels (R and G, say) are not one grey: they hold no colour this can convert.
-        auto isData = [](const std::string& name) { return name == "Z" || name.rfind("film.", 0) == 0; };
+        // film-space weights are data, never grey. Two or more other channels (R and G, say) are
+        // not one grey: they hold no colour this can convert.
         for (int c = 0; c < int(info.channels.size()); ++c)
-            if (c != channels.alpha && !isData(info.channels[size_t(c)])) channels.color.push_back(c);
+            if (c != channels.alpha && !ImageInfo::isDataChannel(info.channels[size_t(c)])) channels.color.push_back(c);
         if (channels.color.size() != 1) channels.color.clear();
     }
     return channels;

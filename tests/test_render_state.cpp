@@ -32,6 +32,13 @@ void writePlate(const std::string& path, float brightness = 1.0f) {
     });
 }
 
+// The plate rewritten in place, with a time stamp that surely differs even on a file system
+// keeping seconds only.
+void rewritePlate(const std::string& path, float brightness) {
+    writePlate(path, brightness);
+    fs::last_write_time(path, fs::last_write_time(path) + std::chrono::seconds(2));
+}
+
 // Read -> film space -> depth-driven Defocus -> back -> Grade: every kind of per-render state
 // (Read's bands and colour transform, Defocus's stain bank and layers, the film curve).
 std::string chainScene(const std::string& plate, double gain = 1.0) {
@@ -160,9 +167,7 @@ TEST(RenderState, AChangedFileIsNeverServedFromTilesMadeBefore) {
     EXPECT_EQ(engine.render("g").box(), before.box());
     EXPECT_EQ(engine.stats().nodes.at("plate").tiles, 0);  // unchanged: from the cache
 
-    writePlate(plate, 0.5f);
-    // Same size; a time stamp that surely differs even on a coarse-grained file system.
-    fs::last_write_time(plate, fs::last_write_time(plate) + std::chrono::seconds(2));
+    rewritePlate(plate, 0.5f);  // same size
     const ImageBuffer after = engine.render("g");
     EXPECT_EQ(engine.stats().nodes.at("plate").tiles, 15);
     EXPECT_FLOAT_EQ(after.pixel(3, 5)[1], 0.5f * before.pixel(3, 5)[1]);
@@ -181,8 +186,7 @@ TEST(RenderState, ARegionRenderLeavesNoDecodedBandBehind) {
     const Box2i corner{0, 0, 20, 20};  // one tile of a band of five
     Engine(graph, isolatedOptions(1, 32)).render("plate", corner);
 
-    writePlate(plate, 0.25f);
-    fs::last_write_time(plate, fs::last_write_time(plate) + std::chrono::seconds(2));
+    rewritePlate(plate, 0.25f);
     const Box2i next{40, 0, 60, 20};  // another tile of the same band
     const ImageBuffer after = Engine(graph, isolatedOptions(1, 32)).render("plate", next);
     const ImageBuffer expected = Engine(sceneFromText(R"(filmcomp: 1

@@ -39,6 +39,13 @@ void rewritePlate(const std::string& path, float brightness) {
     fs::last_write_time(path, fs::last_write_time(path) + std::chrono::seconds(2));
 }
 
+// A graph whose node "plate" reads `plate`.
+GraphBuilder reading(const std::string& plate) {
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", Value(plate)}});
+    return g;
+}
+
 // Read -> film space -> depth-driven Defocus -> back -> Grade: every kind of per-render state
 // (Read's bands and colour transform, Defocus's stain bank and layers, the film curve).
 std::string chainScene(const std::string& plate, double gain = 1.0) {
@@ -159,8 +166,7 @@ TEST(RenderState, AChangedFileIsNeverServedFromTilesMadeBefore) {
     TempDir dir;
     const std::string plate = dir.file("plate.exr");
     writePlate(plate, 1.0f);
-    GraphBuilder g;
-    g.add("plate", "Read", {{"file", Value(plate)}});
+    GraphBuilder g = reading(plate);
     g.add("g", "Grade", {{"in", Value("plate")}, {"gain", Value(2.0)}});
     Engine engine(g.build(), isolatedOptions(2, 32));
     const ImageBuffer before = engine.render("g");
@@ -180,19 +186,14 @@ TEST(RenderState, ARegionRenderLeavesNoDecodedBandBehind) {
     TempDir dir;
     const std::string plate = dir.file("plate.exr");
     writePlate(plate, 1.0f);
-    GraphBuilder g;
-    g.add("plate", "Read", {{"file", Value(plate)}});
-    const auto graph = g.build();
+    const auto graph = reading(plate).build();
     const Box2i corner{0, 0, 20, 20};  // one tile of a band of five
     Engine(graph, isolatedOptions(1, 32)).render("plate", corner);
 
     rewritePlate(plate, 0.25f);
     const Box2i next{40, 0, 60, 20};  // another tile of the same band
     const ImageBuffer after = Engine(graph, isolatedOptions(1, 32)).render("plate", next);
-    const ImageBuffer expected = Engine(sceneFromText(R"(filmcomp: 1
-nodes:
-  - {id: plate, type: Read, file: ')" + plate + R"('}
-)").graph, isolatedOptions(1, 128)).render("plate", next);
+    const ImageBuffer expected = Engine(reading(plate).build(), isolatedOptions(1, 128)).render("plate", next);
     EXPECT_TRUE(sameBits(after, expected));
 }
 

@@ -171,8 +171,9 @@ struct Engine::Impl {
 
     const Graph::Entry& entry(int n) const { return graph->entry(size_t(n)); }
 
+    bool cancelled() const { return options.cancel && options.cancel->cancelled(); }
     void checkCancelled() const {
-        if (options.cancel && options.cancel->cancelled()) throw Cancelled();
+        if (cancelled()) throw Cancelled();
     }
 
     // Inputs are described first by an explicit depth-first walk that stops at described nodes,
@@ -568,7 +569,7 @@ class OutputContextImpl final : public OutputContext {
 public:
     OutputContextImpl(const Engine::Impl& engine, int node) : engine_(engine), node_(node) {}
     const ImageInfo& info() const override { return *engine_.infos[size_t(node_)]; }
-    bool cancelled() const override { return engine_.options.cancel && engine_.options.cancel->cancelled(); }
+    bool cancelled() const override { return engine_.cancelled(); }
 
 private:
     const Engine::Impl& engine_;

@@ -35,6 +35,8 @@ public:
     bool isMap() const { return kind_ == Kind::Map; }
     bool isNumber() const;
     bool isString() const { return kind_ == Kind::String; }
+    // A plain (unquoted) YAML scalar spelled `word`, such as the keyword `frame`.
+    bool isPlainWord(const std::string& word) const { return untypedScalar_ && string_ == word; }
 
     // Typed access: each throws filmcomp::Error at this value's location when the type is wrong.
     double asNumber() const;

@@ -104,6 +104,42 @@ const PlanPtr& emptyPlan() {
     return plan;
 }
 
+// How far one render is, in units of work: one per tile the render computes (tiles found in the
+// cache are not counted), and for each sink, its write (OutputContextImpl). The fraction is
+// worked out and reported under one lock, so the callback sees values that never decrease even
+// when threads finish tiles at once; the last is exactly 1. Without a callback it only counts.
+class RenderProgress {
+public:
+    explicit RenderProgress(const std::function<void(double)>& report) : report_(report) {}
+
+    // All of it before the first advance(), so that no fraction reported is too large.
+    void expect(double units) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        total_ += units;
+    }
+    void advance(double units) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        done_ += units;
+        // A write's parts add up in floating point and may overshoot; finish() says when it is all.
+        if (total_ > 0) show(std::min(done_ / total_, 1.0));
+    }
+    void finish() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        show(1.0);
+    }
+
+private:
+    void show(double fraction) {
+        if (fraction <= shown_ || !report_) return;
+        shown_ = fraction;
+        report_(fraction);
+    }
+
+    const std::function<void(double)>& report_;
+    std::mutex mutex_;
+    double total_ = 0, done_ = 0, shown_ = 0;
+};
+
 }  // namespace
 
 struct Engine::Impl {
@@ -130,10 +166,22 @@ struct Engine::Impl {
         Request(const Request&) = delete;
         Request& operator=(const Request&) = delete;
 
+        // After the demand pass: the tiles this request will compute (unless another render
+        // computes one first) are expected of `p`, and each counts when computed.
+        void track(RenderProgress& p) {
+            size_t toCompute = 0;
+            for (const auto& kv : pins) toCompute += kv.second.entry->computed.load() ? 0 : 1;
+            p.expect(double(toCompute));
+            progress = &p;
+        }
+
         Impl& engine;
         // Filled by the demand pass only; while tiles are computed it is only read.
         std::unordered_map<TileKey, Pin, TileKeyHash> pins;
         std::vector<TileRef> checkpoints;  // found by the demand pass, not yet computed
+        // Null for prepare()'s analyses: their tiles were computed before the render's total was
+        // known, during its demand pass, and are not part of it.
+        RenderProgress* progress = nullptr;
     };
 
     std::shared_ptr<const Graph> graph;
@@ -346,6 +394,7 @@ struct Engine::Impl {
             if (pin) pin->computedHere.store(true);
             e.tile = compute(r, n, tx, ty, e);
             e.computed.store(true);
+            if (pin && r.progress) r.progress->advance(1);
         });
         return e.tile;
     }
@@ -373,7 +422,7 @@ struct Engine::Impl {
     }
 
     // Pixels of node n over `region` (zeros outside its data window): tiles fetched in parallel.
-    ImageBuffer gather(Request& r, int n, const Box2i& region, const std::function<void()>& tileDone = {}) {
+    ImageBuffer gather(Request& r, int n, const Box2i& region) {
         ImageBuffer out(region, int(infos[size_t(n)]->channels.size()));
         std::vector<std::pair<int, int>> tiles;
         forEachTile(n, region, [&](int tx, int ty) { tiles.emplace_back(tx, ty); });
@@ -381,17 +430,17 @@ struct Engine::Impl {
             checkCancelled();
             out.copyFrom(*fetch(r, n, tiles[i].first, tiles[i].second));
             release(r, key(n, tiles[i].first, tiles[i].second));
-            if (tileDone) tileDone();
         });
         return out;
     }
 
     // A complete request: demand, then gather. For Engine::render and for prepare()'s analysis.
-    ImageBuffer request(int n, const Box2i& region, const std::function<void()>& tileDone = {}) {
+    ImageBuffer request(int n, const Box2i& region, RenderProgress* progress = nullptr) {
         Request r(*this);
         demand(r, {{n, region}});
+        if (progress) r.track(*progress);
         computeCheckpoints(r);
-        return gather(r, n, region, tileDone);
+        return gather(r, n, region);
     }
 
     void beginRender(const std::vector<int>& order) {
@@ -442,17 +491,6 @@ struct Engine::Impl {
             throw;
         }
         endRender(start, order);
-    }
-
-    std::function<void()> progressCounter(size_t total) {
-        if (!options.progress || total == 0) return {};
-        auto done = std::make_shared<std::atomic<size_t>>(0);
-        auto mutex = std::make_shared<std::mutex>();
-        return [this, done, mutex, total] {
-            const size_t d = ++*done;
-            std::lock_guard<std::mutex> lock(*mutex);
-            options.progress(double(d) / double(total));
-        };
     }
 };
 
@@ -565,15 +603,27 @@ private:
     std::atomic<int64_t> waitedNanos_{0};
 };
 
+// A sink's write counts as `units` of its render's progress, in the parts it reports.
 class OutputContextImpl final : public OutputContext {
 public:
-    OutputContextImpl(const Engine::Impl& engine, int node) : engine_(engine), node_(node) {}
+    OutputContextImpl(const Engine::Impl& engine, int node, RenderProgress& progress, double units)
+        : engine_(engine), node_(node), progress_(progress), units_(units) {}
     const ImageInfo& info() const override { return *engine_.infos[size_t(node_)]; }
     bool cancelled() const override { return engine_.cancelled(); }
+    // Only the writing thread calls it (OIIO's callback runs on the thread that writes).
+    void progress(double fraction) const override {
+        fraction = std::min(fraction, 1.0);
+        if (fraction <= written_) return;  // a repeat costs a comparison, not the lock
+        progress_.advance((fraction - written_) * units_);
+        written_ = fraction;
+    }
 
 private:
     const Engine::Impl& engine_;
     int node_;
+    RenderProgress& progress_;
+    double units_;
+    mutable double written_ = 0;
 };
 
 }  // namespace
@@ -633,9 +683,9 @@ ImageBuffer Engine::render(const std::string& nodeId, const Box2i& region) {
     ImageBuffer result;
     impl_->rendering({n}, [&] {
         const Box2i box = region.empty() ? impl_->info(n).dataWindow : region;
-        size_t tiles = 0;
-        impl_->forEachTile(n, box, [&](int, int) { ++tiles; });
-        result = impl_->request(n, box, impl_->progressCounter(tiles));
+        RenderProgress progress(impl_->options.progress);
+        result = impl_->request(n, box, &progress);
+        progress.finish();
     });
     return result;
 }
@@ -657,22 +707,33 @@ void Engine::renderOutputs(const std::vector<std::string>& outputs) {
         // One demand pass for all outputs, so tiles they share are computed once.
         Impl::Request r(*impl_);
         std::vector<std::pair<int, Box2i>> requests;
-        size_t tiles = 0;
-        for (int n : sinks) {
-            requests.emplace_back(n, impl_->info(n).dataWindow);
-            impl_->forEachTile(n, impl_->info(n).dataWindow, [&](int, int) { ++tiles; });
-        }
+        for (int n : sinks) requests.emplace_back(n, impl_->info(n).dataWindow);
         impl_->demand(r, requests);
-        impl_->computeCheckpoints(r);
-        const auto progress = impl_->progressCounter(tiles);
+        RenderProgress progress(impl_->options.progress);
+        r.track(progress);
+        // Writing a sink's file weighs as much as computing its tiles once, one unit per tile:
+        // converting, encoding and compressing visit each pixel once, as a light node does. A
+        // rough cost, but one that grows with the image, so the fraction keeps moving while a
+        // large file is written instead of waiting there before jumping to the end.
+        std::vector<double> writeUnits;
         for (int n : sinks) {
-            ImageBuffer image = impl_->gather(r, n, impl_->info(n).dataWindow, progress);
+            size_t tiles = 0;
+            impl_->forEachTile(n, impl_->info(n).dataWindow, [&](int, int) { ++tiles; });
+            writeUnits.push_back(double(tiles));
+            progress.expect(double(tiles));
+        }
+        impl_->computeCheckpoints(r);
+        for (size_t i = 0; i < sinks.size(); ++i) {
+            const int n = sinks[i];
+            ImageBuffer image = impl_->gather(r, n, impl_->info(n).dataWindow);
             const Graph::Entry& en = impl_->entry(n);
-            const OutputContextImpl ctx(*impl_, n);
+            const OutputContextImpl ctx(*impl_, n, progress, writeUnits[i]);
             const int64_t start = threadCpuNanos();
             attributed(en, [&] { en.node->writeOutput(std::move(image), impl_->plan(n), ctx); return 0; });
             impl_->counters[size_t(n)].nanos += threadCpuNanos() - start;
+            ctx.progress(1.0);  // however much of it the sink reported
         }
+        progress.finish();
     });
 }
 

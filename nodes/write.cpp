@@ -533,20 +533,29 @@ private:
 
     // OIIO opens the temporary's open file (TemporaryOutput::reopenPath), never its name; the
     // format comes from the target's extension. (OIIO 2.4's TIFF writer cannot write through an
-    // IOProxy: libtiff reads back what it wrote.) A render cancelled while OIIO writes stops it
-    // through OIIO's progress callback; the temporary then goes, and the render ends Cancelled.
+    // IOProxy: libtiff reads back what it wrote.) Rows go out in bands, not by one write_image(),
+    // whose progress callback OIIO 2.4 calls once per 64 MB (once for a 4K half-float frame):
+    // after each band the render learns how far the file is, and a render cancelled meanwhile
+    // stops there; the temporary then goes, and the render ends Cancelled.
     void save(const TemporaryOutput& temporary, const ImageBuffer& pixels, const OIIO::ImageSpec& spec,
               const OutputContext& ctx) const {
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path_.string());
         if (!out) fail(cannotWrite(OIIO::geterror()));
         const std::string& file = temporary.reopenPath();
         if (!out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
-        const OIIO::ProgressCallback abandon = [](void* opaque, float) {
-            return static_cast<const OutputContext*>(opaque)->cancelled();
-        };
-        void* opaque = const_cast<OutputContext*>(&ctx);
+        // A multiple of every EXR compression's block of rows (1, 16, 32, 256): no band ends
+        // inside a block. A 4K frame is then 9 steps of progress.
+        constexpr int kBandRows = 256;
         auto write = [&](OIIO::TypeDesc type, const void* data) {
-            return out->write_image(type, data, OIIO::AutoStride, OIIO::AutoStride, OIIO::AutoStride, abandon, opaque);
+            const size_t rowBytes = size_t(spec.width) * size_t(spec.nchannels) * type.size();
+            for (int y = 0; y < spec.height; y += kBandRows) {
+                if (ctx.cancelled()) return false;
+                const int end = std::min(spec.height, y + kBandRows);
+                const auto* band = static_cast<const char*>(data) + size_t(y) * rowBytes;
+                if (!out->write_scanlines(spec.y + y, spec.y + end, 0, type, band)) return false;
+                ctx.progress(double(end) / double(spec.height));
+            }
+            return true;
         };
         bool written = false;
         switch (bits_) {

@@ -39,7 +39,12 @@ struct RenderOptions {
     // are described, before any pixel is allocated.
     int64_t maxImagePixels = int64_t(1) << 28;
     RenderSettings settings;
-    // Called with the fraction done (0..1) from the rendering threads, serialised.
+    // Called with the fraction of the render done, from the rendering threads, serialised. It
+    // counts every tile the render computes (tiles found in the cache are not counted) and, in
+    // renderOutputs, the writing of each file, weighed like computing that sink's tiles once.
+    // Values only increase, and a render that finishes reports 1 last; tiles computed by a
+    // prepare()'s analysis (e.g. Defocus's depth scan) come before the total is known and move
+    // nothing.
     std::function<void(double)> progress;
 };
 

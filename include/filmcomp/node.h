@@ -159,6 +159,10 @@ public:
     virtual const ImageInfo& info() const = 0;  // the image's (the sink's input's)
     // Whether the render was asked to stop: for writers that can abandon a file midway.
     virtual bool cancelled() const = 0;
+    // How much of the file is written (0..1), for the render's progress; from the thread calling
+    // writeOutput(), as often as the writer likes (a value not above the last is one comparison).
+    // The write counts as complete once writeOutput() returns, whatever was reported.
+    virtual void progress(double fraction) const = 0;
 };
 
 // What a node works out for one render before any of its tiles (a stain bank, a colour

@@ -1,5 +1,7 @@
 #include <filmcomp/engine.h>
 
+#include <filmcomp/animation.h>
+
 #include "engine/tile_cache.h"
 
 #include <tbb/parallel_for.h>
@@ -186,6 +188,7 @@ struct Engine::Impl {
 
     std::shared_ptr<const Graph> graph;
     RenderOptions options;
+    Value camera;  // options.settings.camera as given, maybe keyframed
     std::shared_ptr<Cache> cacheOwner;
     TileCache& cache;
     tbb::task_arena arena;
@@ -204,6 +207,7 @@ struct Engine::Impl {
     Impl(std::shared_ptr<const Graph> g, RenderOptions o)
         : graph(std::move(g)),
           options(std::move(o)),
+          camera(options.settings.camera),
           cacheOwner(options.cache ? options.cache : Cache::process()),
           cache(cacheOwner->impl().tiles),
           arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic),
@@ -212,12 +216,25 @@ struct Engine::Impl {
           infos(graph->size()),
           notes(graph->size()) {
         if (options.tileSize < 1) throw Error("tile size must be positive");
+        if (!options.settings.frame) options.settings.frame = graph->frame();
+        atFrame(options.settings.frame);
         for (int n : graph->topologicalOrder())
             for (int src : entry(n).inputs)
                 if (src >= 0) depth[size_t(n)] = std::max(depth[size_t(n)], depth[size_t(src)] + 1);
     }
 
     const Graph::Entry& entry(int n) const { return graph->entry(size_t(n)); }
+
+    // The graph and the camera at `frame` (none: a still, which must not be keyframed).
+    void atFrame(std::optional<int> frame) {
+        if (frame) graph = graph->atFrame(*frame);
+        options.settings.frame = frame;
+        if (!isAnimated(camera)) return;
+        if (!frame)
+            throw Error("settings.camera is keyframed, so the scene renders frames: give --frames or settings.frames",
+                        camera.where);
+        options.settings.camera = filmcomp::atFrame(camera, *frame);
+    }
 
     bool cancelled() const { return options.cancel && options.cancel->cancelled(); }
     void checkCancelled() const {
@@ -667,6 +684,8 @@ Engine::Engine(std::shared_ptr<const Graph> graph, RenderOptions options)
 Engine::~Engine() = default;
 
 const Graph& Engine::graph() const { return *impl_->graph; }
+
+void Engine::setFrame(int frame) { impl_->atFrame(frame); }
 
 namespace {
 int nodeIndex(const Graph& graph, const std::string& id) {

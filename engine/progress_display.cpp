@@ -105,7 +105,7 @@ void ShotProgress::tick() {
     }
 }
 
-void ShotProgress::startFrame(int frame) {
+void ShotProgress::startFrame(std::optional<int> frame) {
     std::lock_guard<std::mutex> lock(mutex_);
     frame_ = frame;
     frameStart_ = Clock::now();
@@ -114,25 +114,26 @@ void ShotProgress::startFrame(int frame) {
 
 void ShotProgress::update(double fraction) { frameFraction_.store(std::clamp(fraction, 0.0, 1.0)); }
 
-void ShotProgress::finishFrame(int frame) {
+void ShotProgress::finishFrame(std::optional<int> frame) {
     // frameStart_ is only written by startFrame(), on this thread: read without the lock.
     frameEnded(frame, "done in " + durationText(secondsSince(frameStart_)));
 }
 
-void ShotProgress::skipFrame(int frame, const std::string& why) { frameEnded(frame, "skipped: " + why); }
+void ShotProgress::skipFrame(std::optional<int> frame, const std::string& why) { frameEnded(frame, "skipped: " + why); }
 
 void ShotProgress::message(const std::string& line) {
     std::lock_guard<std::mutex> lock(mutex_);
     print(line);  // the ticker draws the bar again below it
 }
 
-void ShotProgress::frameEnded(int frame, const std::string& what) {
+void ShotProgress::frameEnded(std::optional<int> frame, const std::string& what) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++framesDone_;
     frame_.reset();
     frameFraction_ = 0;
+    // A still (no frame) is one render: "done in 1.8 s".
     if (mode_ == ProgressMode::Lines)
-        print("frame " + std::to_string(frame) + " " + what + " " + ofTotal(framesDone_, frameCount_));
+        print(frame ? "frame " + std::to_string(*frame) + " " + what + " " + ofTotal(framesDone_, frameCount_) : what);
     else if (barWidth_ > 0)
         drawBar();
 }

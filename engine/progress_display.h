@@ -37,16 +37,16 @@ public:
     ShotProgress(const ShotProgress&) = delete;
     ShotProgress& operator=(const ShotProgress&) = delete;
 
-    void startFrame(int frame);     // the next frame of frameCount begins
+    void startFrame(std::optional<int> frame);     // the next frame of frameCount begins
     void update(double fraction);   // the engine's progress callback for the current frame
-    void finishFrame(int frame);    // Lines: "frame 1004 done in 1.8 s (12/100)"; Bar: advances
-    void skipFrame(int frame, const std::string& why);  // Lines: "frame 1004 skipped: output exists (13/100)"
+    void finishFrame(std::optional<int> frame);    // Lines: "frame 1004 done in 1.8 s (12/100)"; Bar: advances
+    void skipFrame(std::optional<int> frame, const std::string& why);  // Lines: "frame 1004 skipped: output exists (13/100)"
     void message(const std::string& line);  // a line of its own, in every mode, without garbling a bar
 
 private:
     using Clock = std::chrono::steady_clock;
     void tick();
-    void frameEnded(int frame, const std::string& what);
+    void frameEnded(std::optional<int> frame, const std::string& what);
     void drawBar();   // with mutex_ held
     void eraseBar();  // with mutex_ held
     void print(const std::string& line);  // with mutex_ held
@@ -60,7 +60,7 @@ private:
     std::condition_variable wake_;
     bool stopping_ = false;
     size_t framesDone_ = 0;
-    std::optional<int> frame_;  // the one being rendered
+    std::optional<int> frame_;  // the one being rendered (none for a still)
     Clock::time_point frameStart_ = start_;
     // Stored by update() without the lock: a terminal slow to take the bar never holds up a tile.
     std::atomic<double> frameFraction_{0};

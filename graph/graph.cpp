@@ -1,5 +1,8 @@
 #include <filmcomp/graph.h>
 
+#include <filmcomp/animation.h>
+#include <filmcomp/frames.h>
+
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -114,46 +117,98 @@ void checkFiles(const std::vector<Graph::Entry>& entries) {
 
 bool sameFile(const std::string& a, const std::string& b) { return fileIdentity(a) == fileIdentity(b); }
 
+namespace {
+
+// Whether a declared value names a frame-numbered file, wherever it sits: strings that are not
+// paths rarely hold "####" or "%04d", and if one does the node is only rebuilt for each frame.
+bool namesSequence(const Value& v) {
+    if (v.isString()) return hasFramePattern(v.asString());
+    if (v.isList())
+        return std::any_of(v.asList().begin(), v.asList().end(), [](const Value& e) { return namesSequence(e); });
+    if (v.isMap())
+        return std::any_of(v.asMap().begin(), v.asMap().end(), [](const auto& kv) { return namesSequence(kv.second); });
+    return false;
+}
+
+// Text parameters keep the word `frame`: a file or a colour space may be called that.
+bool holdsText(const ParamSpec& spec) {
+    return spec.kind == ParamKind::String || spec.kind == ParamKind::Enum || spec.kind == ParamKind::Input;
+}
+
+}  // namespace
+
+// Builds entry `index` from its declaration at `frame`: keyframed values resolved, then checked
+// and read by the node type like any other.
+void Graph::makeNode(size_t index, std::optional<int> frame) {
+    NodeDecl decl = declared_[index];
+    decl.frame = frame;
+    const NodeType* type = registry_->find(decl.type);
+    for (auto& [key, value] : decl.params) {
+        const ParamSpec& spec = *findSpec(*type, key);
+        if (holdsText(spec) || !isAnimated(value)) continue;
+        if (!frame)
+            throw Error("'" + key + "' is keyframed, so the scene renders frames: give --frames or settings.frames",
+                        value.where, decl.id);
+        value = filmcomp::atFrame(value, *frame);
+    }
+    for (const auto& [key, value] : decl.params) {
+        try {
+            checkParamKind(*findSpec(*type, key), value);
+        } catch (const Error& e) {
+            throw e.withContext(decl.id, decl.where);
+        }
+    }
+    const NodeParams params(decl, type->params);
+    for (const ParamSpec& spec : type->params)
+        if (spec.required && !params.has(spec.name))
+            throw Error("missing required key '" + spec.name + "' for " + decl.type, decl.where, decl.id);
+    Entry& entry = entries_[index];
+    try {
+        entry.node = type->create(params);
+    } catch (const Error& e) {
+        throw e.withContext(decl.id, decl.where);
+    } catch (const std::exception& e) {
+        throw Error(e.what(), decl.where, decl.id);
+    }
+    entry.decl = std::move(decl);
+}
+
 std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const NodeRegistry& registry) {
     std::shared_ptr<Graph> graph(new Graph());
     std::unordered_map<std::string, int>& indexOf = graph->index_;
+    graph->registry_ = &registry;
 
     for (NodeDecl& decl : decls) {
         if (decl.id.empty()) throw Error("node without an 'id'", decl.where);
         if (indexOf.count(decl.id))
             throw Error("duplicate node id '" + decl.id + "' (first declared at " +
-                            graph->entries_[indexOf[decl.id]].decl.where.str() + ")",
+                            graph->declared_[size_t(indexOf[decl.id])].where.str() + ")",
                         decl.where);
         const NodeType* type = registry.find(decl.type);
         if (!type) throw Error("unknown node type '" + decl.type + "' (see `filmcomp nodes`)", decl.where, decl.id);
+        bool animated = false, sequence = false;
         for (const auto& [key, value] : decl.params) {
             const ParamSpec* spec = findSpec(*type, key);
             if (!spec)
                 throw Error("unknown key '" + key + "' for " + decl.type + " (accepted: " + knownKeys(*type) + ")",
                             value.where.known() ? value.where : decl.where, decl.id);
             try {
-                checkParamKind(*spec, value);
+                checkCurves(value);
             } catch (const Error& e) {
                 throw e.withContext(decl.id, decl.where);
             }
+            animated = animated || (!holdsText(*spec) && isAnimated(value));
+            sequence = sequence || namesSequence(value);
         }
-        const NodeParams params(decl, type->params);
-        for (const ParamSpec& spec : type->params)
-            if (spec.required && !params.has(spec.name))
-                throw Error("missing required key '" + spec.name + "' for " + decl.type, decl.where, decl.id);
-
-        Entry entry;
-        try {
-            entry.node = type->create(params);
-        } catch (const Error& e) {
-            throw e.withContext(decl.id, decl.where);
-        } catch (const std::exception& e) {
-            throw Error(e.what(), decl.where, decl.id);
-        }
-        entry.decl = std::move(decl);
-        indexOf[entry.decl.id] = int(graph->entries_.size());
-        graph->entries_.push_back(std::move(entry));
+        // One frame for the whole graph: atFrame() moves all of it.
+        if (decl.frame) graph->frame_ = decl.frame;
+        graph->frameDependent_.push_back(animated || sequence);
+        graph->namesSequence_.push_back(sequence);
+        indexOf[decl.id] = int(graph->declared_.size());
+        graph->declared_.push_back(std::move(decl));
     }
+    graph->entries_.resize(graph->declared_.size());
+    for (size_t i = 0; i < graph->declared_.size(); ++i) graph->makeNode(i, graph->declared_[i].frame);
 
     // Connections: every input slot names an existing node (or is optional and absent).
     for (Entry& entry : graph->entries_) {
@@ -235,22 +290,42 @@ std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const Nod
         }
     }
     graph->order_ = ready;
-    checkFiles(graph->entries_);
+    graph->finish();
+    return graph;
+}
 
+void Graph::finish() {
+    checkFiles(entries_);
     // Hashes in topological order: inputs are hashed by their own hash, not their id, so two
     // identically built branches share cache entries.
-    for (int i : graph->order_) {
-        Entry& entry = graph->entries_[size_t(i)];
+    for (int i : order_) {
+        Entry& entry = entries_[size_t(i)];
         const std::vector<std::string> slots = entry.node->inputSlots();
         // baseDir: the same relative file name means another file in another scene folder.
         uint64_t h = fnv1a(fnv1a(14695981039346656037ull, entry.decl.type), entry.decl.baseDir);
         for (const auto& [key, value] : entry.decl.params)
             if (std::find(slots.begin(), slots.end(), key) == slots.end())
                 h = fnv1a(fnv1a(h, key), value.canonical());
+        // The same pattern is another file at every frame (keyframed values are hashed resolved,
+        // so a node whose keys hold still shares its tiles from frame to frame).
+        if (namesSequence_[size_t(i)] && entry.decl.frame) h = fnv1a(h, "frame " + std::to_string(*entry.decl.frame));
         for (int src : entry.inputs)
-            h = fnv1a(h, src < 0 ? std::string("-") : std::to_string(graph->entries_[size_t(src)].hash));
+            h = fnv1a(h, src < 0 ? std::string("-") : std::to_string(entries_[size_t(src)].hash));
         entry.hash = h;
     }
+}
+
+bool Graph::animated() const {
+    return std::find(frameDependent_.begin(), frameDependent_.end(), true) != frameDependent_.end();
+}
+
+std::shared_ptr<const Graph> Graph::atFrame(int frame) const {
+    if (frame_ == frame || !animated()) return shared_from_this();
+    std::shared_ptr<Graph> graph(new Graph(*this));
+    graph->frame_ = frame;
+    for (size_t i = 0; i < entries_.size(); ++i)
+        if (frameDependent_[i]) graph->makeNode(i, frame);
+    graph->finish();
     return graph;
 }
 

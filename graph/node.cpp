@@ -167,7 +167,7 @@ std::vector<double> NodeParams::numbers(const std::string& name) const {
     });
 }
 
-std::string NodeParams::path(const std::string& name) const {
+std::string NodeParams::pathPattern(const std::string& name) const {
     const Value* v = find(name);
     const std::string file = v ? text(name, *v) : "";
     if (file.empty()) fail(name, "a file path is required");
@@ -175,8 +175,17 @@ std::string NodeParams::path(const std::string& name) const {
     // the file it looks like.
     if (file.find('\0') != std::string::npos) fail(name, "the path contains a NUL byte");
     std::filesystem::path p(file);
-    if (p.is_relative() && !decl_.baseDir.empty()) p = std::filesystem::path(decl_.baseDir) / p;
+    if (p.is_relative() && !decl_.baseDir.empty() && !v->where.commandLine) p = std::filesystem::path(decl_.baseDir) / p;
     return p.lexically_normal().string();
+}
+
+std::string NodeParams::path(const std::string& name) const {
+    const std::string pattern = pathPattern(name);
+    if (!hasFramePattern(pattern)) return pattern;
+    if (!decl_.frame)
+        fail(name, "'" + pattern + "' names a frame sequence, so the scene renders frames: give --frames or "
+                   "settings.frames");
+    return frameFile(pattern, *decl_.frame);
 }
 
 void NodeRegistry::add(NodeType type) {

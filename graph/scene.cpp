@@ -1,10 +1,14 @@
 #include <filmcomp/scene.h>
 
+#include <filmcomp/animation.h>
+#include <filmcomp/frames.h>
+
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -35,7 +39,7 @@ constexpr int kMaxNesting = 100;
 // duplicate keys (which yaml-cpp silently merges) are caught where they are written.
 class ValueBuilder final : public YAML::EventHandler {
 public:
-    explicit ValueBuilder(std::string file) : file_(std::move(file)) {}
+    ValueBuilder(std::string file, bool commandLine) : file_(std::move(file)), commandLine_(commandLine) {}
 
     const SourceLocation& start() const { return start_; }
     // The document's root, once a document has been handled; throws the first mistake found in it.
@@ -179,7 +183,14 @@ private:
         }
     }
 
+    SourceLocation locate(const std::string& file, const YAML::Mark& mark) const {
+        SourceLocation where = filmcomp::locate(file, mark);
+        where.commandLine = commandLine_;
+        return where;
+    }
+
     std::string file_;
+    bool commandLine_;
     std::vector<Open> stack_;
     std::map<YAML::anchor_t, std::pair<Value, size_t>> anchors_;
     size_t total_ = 0;
@@ -189,12 +200,12 @@ private:
 };
 
 // The one YAML document of `text` as a Value (null for an empty text); positions in errors name
-// `file`.
-Value parseYaml(const std::string& text, const std::string& file) {
+// `file`, and say whether it was given on the command line.
+Value parseYaml(const std::string& text, const std::string& file, bool commandLine = false) {
     std::istringstream in(text);
     try {
         YAML::Parser parser(in);
-        ValueBuilder builder(file);
+        ValueBuilder builder(file, commandLine);
         if (!parser.HandleNextDocument(builder)) {
             Value empty;
             empty.where = {file, 0, 0};
@@ -202,7 +213,7 @@ Value parseYaml(const std::string& text, const std::string& file) {
         }
         Value root = builder.take();
         // A stream of documents is not a scene; silently using the first would hide the rest.
-        ValueBuilder rest(file);
+        ValueBuilder rest(file, commandLine);
         if (parser.HandleNextDocument(rest))
             throw Error("more than one YAML document (a scene file holds one; remove the '---' or '...' "
                         "that starts another)",
@@ -234,7 +245,9 @@ SceneSettings readSettings(const Value* settings) {
     SceneSettings s;
     if (!settings || settings->isNull()) return s;
     settings->asMap();
-    rejectUnknownKeys(*settings, {"tile_size", "threads", "cache_mb", "max_image_pixels", "camera"}, "settings");
+    rejectUnknownKeys(*settings,
+                      {"tile_size", "threads", "cache_mb", "max_image_pixels", "camera", "frames", "missing_frames"},
+                      "settings");
     if (const Value* v = settings->find("tile_size")) {
         s.tileSize = v->asInt();
         if (s.tileSize < 8 || s.tileSize > 4096)
@@ -263,9 +276,64 @@ SceneSettings readSettings(const Value* settings) {
     }
     if (const Value* v = settings->find("camera")) {
         if (!v->isMap()) throw Error("'camera': expected a map of camera settings, got " + v->describe(), v->where);
+        checkCurves(*v);
         s.camera = *v;
     }
+    if (const Value* v = settings->find("frames")) {
+        // `frames: 1001` is one frame; a list is text: `frames: 1001-1100`.
+        if (!v->isString() && !v->isNumber())
+            throw Error("'frames': expected a frame list such as 1001-1100, got " + v->describe(), v->where);
+        try {
+            s.frames = parseFrames(v->isNumber() ? v->canonical() : v->asString());
+        } catch (const Error& e) {
+            throw Error("'frames': " + e.message(), v->where);
+        }
+    }
+    if (const Value* v = settings->find("missing_frames")) {
+        if (!v->isString()) throw Error("'missing_frames': expected error, black or hold, got " + v->describe(), v->where);
+        try {
+            s.missingFrames = parseMissingFrames(v->asString());
+        } catch (const Error& e) {
+            throw Error("'missing_frames': " + e.message(), v->where);
+        }
+    }
     return s;
+}
+
+// `text` with each ${NAME} replaced by its variable's value ($${ is a literal "${").
+std::string expandVariables(const std::string& text, const SourceLocation& where,
+                            const std::map<std::string, std::string>& variables) {
+    std::string out;
+    for (size_t i = 0; i < text.size(); ++i) {
+        if (text.compare(i, 3, "$${") == 0) {
+            out += "${";
+            i += 2;
+            continue;
+        }
+        if (text.compare(i, 2, "${") != 0) {
+            out += text[i];
+            continue;
+        }
+        const size_t end = text.find('}', i + 2);
+        if (end == std::string::npos) throw Error("'${' without its closing '}' in '" + text + "'", where);
+        const std::string name = text.substr(i + 2, end - i - 2);
+        if (name.empty() || name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") !=
+                                std::string::npos)
+            throw Error("'${" + name + "}' is not a variable name (letters, digits and '_')", where);
+        auto given = variables.find(name);
+        const char* environment = std::getenv(name.c_str());
+        if (given != variables.end()) out += given->second;
+        else if (environment) out += environment;
+        else throw Error("undefined variable ${" + name + "} (set it in the environment or with --var " + name + "=VALUE)", where);
+        i = end;
+    }
+    return out;
+}
+
+Value expandVariables(const Value& v, const std::map<std::string, std::string>& variables) {
+    return v.withStrings([&](const std::string& text, const SourceLocation& where) {
+        return expandVariables(text, where, variables);
+    });
 }
 
 // Replaces (or adds) map[path[i]]...[path.back()] with `value`; a missing or non-map level
@@ -284,7 +352,8 @@ void setPath(Value::Map& map, const std::vector<std::string>& path, size_t i, Va
     entry->second.where = where;
 }
 
-void applyOverrides(std::vector<NodeDecl>& decls, const std::vector<ParamOverride>& overrides) {
+void applyOverrides(std::vector<NodeDecl>& decls, const std::vector<ParamOverride>& overrides,
+                    const std::map<std::string, std::string>& variables) {
     for (const ParamOverride& o : overrides) {
         auto decl = std::find_if(decls.begin(), decls.end(), [&](const NodeDecl& d) { return d.id == o.nodeId; });
         if (decl == decls.end()) throw Error("--set " + o.nodeId + "." + o.key + ": no node '" + o.nodeId + "'");
@@ -297,8 +366,8 @@ void applyOverrides(std::vector<NodeDecl>& decls, const std::vector<ParamOverrid
         constexpr size_t kShownValue = 40;
         const std::string shown =
             o.valueText.size() <= kShownValue ? o.valueText : o.valueText.substr(0, kShownValue) + "...";
-        Value value = parseYaml(o.valueText, origin);
-        value.where = {origin + "=" + shown, 0, 0};
+        Value value = expandVariables(parseYaml(o.valueText, origin, true), variables);
+        value.where = {origin + "=" + shown, 0, 0, true};
         // "curve.gamma" reaches into the map held by "curve".
         std::vector<std::string> path;
         std::istringstream keys(o.key);
@@ -317,9 +386,22 @@ ParamOverride parseOverride(const std::string& text) {
     return {text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1)};
 }
 
+std::pair<std::string, std::string> parseVariable(const std::string& text) {
+    const size_t eq = text.find('=');
+    if (eq == std::string::npos || eq == 0) throw Error("--var expects NAME=VALUE, got '" + text + "'");
+    return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+MissingFrames parseMissingFrames(const std::string& text) {
+    if (text == "error") return MissingFrames::Error;
+    if (text == "black") return MissingFrames::Black;
+    if (text == "hold") return MissingFrames::Hold;
+    throw Error("expected error, black or hold, got '" + text + "'");
+}
+
 Scene parseScene(const std::string& yamlText, const std::string& displayName, const std::string& baseDir,
-                 const std::vector<ParamOverride>& overrides) {
-    const Value root = parseYaml(yamlText, displayName);
+                 const LoadOptions& options) {
+    const Value root = expandVariables(parseYaml(yamlText, displayName), options.variables);
     if (!root.isMap()) throw Error("a scene file is a map with 'filmcomp', 'settings' and 'nodes'", root.where);
     rejectUnknownKeys(root, {"filmcomp", "settings", "nodes"}, "the scene");
     const Value& version = required(root, "filmcomp", "(the format version, e.g. 'filmcomp: 1')");
@@ -330,6 +412,10 @@ Scene parseScene(const std::string& yamlText, const std::string& displayName, co
     Scene scene;
     scene.path = displayName;
     scene.settings = readSettings(root.find("settings"));
+    if (options.frames) scene.settings.frames = *options.frames;
+    if (options.missingFrames) scene.settings.missingFrames = *options.missingFrames;
+    std::optional<int> frame;
+    if (!scene.settings.frames.empty()) frame = scene.settings.frames.front();
 
     const Value& nodes = required(root, "nodes", "(the list of nodes)");
     std::vector<NodeDecl> decls;
@@ -339,6 +425,8 @@ Scene parseScene(const std::string& yamlText, const std::string& displayName, co
         NodeDecl decl;
         decl.where = item.where;
         decl.baseDir = baseDir;
+        decl.frame = frame;
+        decl.missingFrames = scene.settings.missingFrames;
         const Value& id = required(item, "id", "for this node");
         const Value& type = required(item, "type", "for this node");
         if (!id.isString()) throw Error("'id': expected a string, got " + id.describe(), id.where);
@@ -353,12 +441,12 @@ Scene parseScene(const std::string& yamlText, const std::string& displayName, co
             if (key != "id" && key != "type") decl.params.emplace_back(key, value);
         decls.push_back(std::move(decl));
     }
-    applyOverrides(decls, overrides);
+    applyOverrides(decls, options.overrides, options.variables);
     scene.graph = Graph::build(std::move(decls));
     return scene;
 }
 
-Scene loadScene(const std::string& path, const std::vector<ParamOverride>& overrides) {
+Scene loadScene(const std::string& path, const LoadOptions& options) {
     // Checked before opening: opening a FIFO blocks until someone writes to it, and a device such
     // as /dev/zero never ends.
     std::error_code ec;
@@ -377,7 +465,7 @@ Scene loadScene(const std::string& path, const std::vector<ParamOverride>& overr
     text.resize(size_t(in.gcount()));
     if (text.size() > kMaxSceneBytes) throw tooLarge;
     const std::string baseDir = std::filesystem::path(path).parent_path().string();
-    return parseScene(text, path, baseDir, overrides);
+    return parseScene(text, path, baseDir, options);
 }
 
 }  // namespace filmcomp

@@ -159,4 +159,12 @@ std::string Value::text(bool exact) const {
     return os.str();
 }
 
+Value Value::withStrings(const std::function<std::string(const std::string&, const SourceLocation&)>& edit) const {
+    Value copy = *this;
+    if (kind_ == Kind::String) copy.string_ = edit(string_, where);
+    for (Value& item : copy.list_) item = item.withStrings(edit);
+    for (auto& entry : copy.map_) entry.second = entry.second.withStrings(edit);
+    return copy;
+}
+
 }  // namespace filmcomp

@@ -5,6 +5,8 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,7 +26,10 @@ Box2i dataWindowOf(const OIIO::ImageSpec& spec) {
 class ReadNode final : public Node {
 public:
     explicit ReadNode(const NodeParams& params)
-        : Node(params.decl()), path_(params.path("file")), colorSpace_(colorSpaceParam(params)) {}
+        : Node(params.decl()), path_(params.path("file")), colorSpace_(colorSpaceParam(params)) {
+        const std::string pattern = params.pathPattern("file");
+        if (hasFramePattern(pattern)) standInForMissingFrame(params, pattern);
+    }
 
     std::vector<std::string> inputSlots() const override { return {}; }
     std::vector<std::string> filesRead() const override { return {path_}; }
@@ -41,6 +46,7 @@ public:
     // second frame. The file is open only while a band is decoded, so a scene of hundreds of
     // Reads does not hold a descriptor for each.
     PlanPtr prepare(PrepareContext& ctx) const override {
+        if (!standIn_.empty()) ctx.note(standIn_);
         const ImageFile file(path_);
         const ImageInfo& promised = ctx.outputInfo();
         requireLayout(file, promised.dataWindow, promised.channels);
@@ -56,6 +62,10 @@ public:
     }
 
     void compute(TileContext& ctx, const Plan& plan) const override {
+        if (black_) {
+            ctx.output();  // zeros
+            return;
+        }
         const Decoding& decoding = planAs<Decoding>(plan);
         const Box2i& tile = ctx.tile();
         const Box2i& window = decoding.window;
@@ -88,6 +98,29 @@ public:
     }
 
 private:
+    // A frame of a sequence whose file is missing: an error naming both, or (--missing-frames)
+    // the nearest frame on disk held, or black with that frame's size and channels. Decided as
+    // the graph of the frame is built, which is just before that frame renders.
+    void standInForMissingFrame(const NodeParams& params, const std::string& pattern) {
+        std::error_code ec;
+        if (std::filesystem::exists(path_, ec)) return;
+        const int frame = *params.decl().frame;
+        const std::string missing = "frame " + std::to_string(frame) + " of '" + pattern + "' is missing: no such file '" +
+                                    path_ + "'";
+        const MissingFrames policy = params.decl().missingFrames;
+        if (policy == MissingFrames::Error)
+            params.fail("file", missing + " (--missing-frames black or hold renders without it)");
+        const std::vector<int> onDisk = framesOnDisk(pattern);
+        if (onDisk.empty()) params.fail("file", missing + ", and no other frame of it is on disk");
+        // The nearest earlier frame, else the first later one.
+        auto later = std::upper_bound(onDisk.begin(), onDisk.end(), frame);
+        const int stand = later == onDisk.begin() ? *later : *std::prev(later);
+        path_ = frameFile(pattern, stand);
+        black_ = policy == MissingFrames::Black;
+        standIn_ = "frame " + std::to_string(frame) + " is missing: " +
+                   (black_ ? "black, as big as frame " : "holding frame ") + std::to_string(stand);
+    }
+
     // The file must still have the windows and channels info() promised.
     void requireLayout(const ImageFile& file, const Box2i& window, const std::vector<std::string>& channels) const {
         if (dataWindowOf(file.spec()) != window || file.channels() != channels)
@@ -179,8 +212,10 @@ private:
         long long delivered = 0;  // pixels handed out as tiles; the band goes when all were
     };
 
-    std::string path_;
+    std::string path_;        // the file read (of a stand-in frame when the frame's is missing)
     std::string colorSpace_;  // "auto" or the config's name of a colour space
+    bool black_ = false;      // a missing frame given as black (path_'s layout, no pixels)
+    std::string standIn_;     // what stands in for a missing frame, for --stats and -v
 };
 
 }  // namespace
@@ -201,7 +236,12 @@ NodeType readNodeType() {
                "Colour conversion touches R, G, B (or one grey channel) only; unassociated alpha (PNG) "
                "is premultiplied after decoding.";
     type.params = {
-        ParamSpec::string("file", {}, "the image file; relative paths start at the scene file").require(),
+        ParamSpec::string("file", {},
+                          "the image file; relative paths start at the scene file. A frame sequence names its "
+                          "frame number with #### or @@@@ (one character per digit, one alone unpadded), %04d or $F4; "
+                          "a missing frame is an error unless settings.missing_frames (--missing-frames) is "
+                          "black or hold")
+            .require(),
         ParamSpec::string("colorspace", "auto",
                           "colour space of the file, or auto: the name the file stores (filmcomp's EXR colorSpace "
                           "attribute, a PNG's oiio:ColorSpace text) when the config knows it; else a linear space with an "

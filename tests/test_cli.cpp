@@ -78,8 +78,12 @@ TEST(Cli, ErrorsNameFileLineAndExitWithOne) {
 TEST(Cli, SetOverridesAParameter) {
     TempDir dir;
     const std::string scene = writeFile(dir, "s.yaml", kScene);
-    ASSERT_EQ(run("render " + scene + " --quiet --set out.file=other.exr").status, 0);
-    EXPECT_TRUE(std::filesystem::exists(dir.file("other.exr")));
+    // A path typed on the command line is relative to where it was typed, not to the scene.
+    std::filesystem::create_directories(dir.file("out"));
+    const CliResult set = filmcomp::testing::runCli(dir.file("out"), "render " + scene + " --quiet --set out.file=other.exr");
+    ASSERT_EQ(set.status, 0) << set.out;
+    EXPECT_TRUE(std::filesystem::exists(dir.file("out/other.exr")));
+    EXPECT_FALSE(std::filesystem::exists(dir.file("other.exr")));
     EXPECT_FALSE(std::filesystem::exists(dir.file("out/graded.exr")));
     const CliResult bad = run("render " + scene + " --set graded.gain=much");
     EXPECT_EQ(bad.status, 1);

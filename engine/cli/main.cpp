@@ -1,20 +1,28 @@
 // filmcomp command line: a thin client of the engine library.
 #include <filmcomp/engine.h>
+#include <filmcomp/frames.h>
 #include <filmcomp/output_file.h>
 #include <filmcomp/scene.h>
+
+#include "engine/progress_display.h"
 
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <map>
+#include <optional>
 #include <sstream>
 
 using namespace filmcomp;
+using filmcomp::cli::ProgressMode;
+using filmcomp::cli::ShotProgress;
 
 namespace {
 
@@ -24,17 +32,27 @@ constexpr int kExitUsage = 2;
 const char* kUsage = R"(filmcomp - photographic depth-of-field compositor
 
 usage:
-  filmcomp render SCENE [--threads N] [--tile-size N] [--stats FILE.json]
-                        [--set ID.KEY=VALUE ...] [--timestamp] [--quiet] [-v]
-  filmcomp validate SCENE [--set ID.KEY=VALUE ...]
+  filmcomp render SCENE [--frames LIST] [--skip-existing] [--missing-frames error|black|hold]
+                        [--threads N] [--tile-size N] [--stats FILE.json] [--set ID.KEY=VALUE ...]
+                        [--var NAME=VALUE ...] [--progress bar|lines|none] [--timestamp] [--quiet] [-v]
+  filmcomp validate SCENE [--frames LIST] [--set ID.KEY=VALUE ...] [--var NAME=VALUE ...]
   filmcomp graph SCENE          Graphviz dot of the scene on stdout
   filmcomp nodes                every node type with its parameters and defaults
   filmcomp --help
 
 render options:
+  --frames LIST     the frames of a shot: 1001-1100, 1-10x2 (every 2nd), 1,5,9, 1001-1010,1020
+                    (default: the scene's settings.frames; none renders a still)
+  --skip-existing   render only the frames whose outputs are missing (resuming a shot)
+  --missing-frames  what a Read of a sequence gives for a missing frame: error (default), black,
+                    or hold (the nearest earlier frame on disk)
+  --var NAME=VALUE  ${NAME} in the scene's strings expands to VALUE (else to the environment's NAME)
+  --progress MODE   bar (default on a terminal), lines (one line per frame, the default otherwise:
+                    farm logs), none
   --threads N       worker threads (0 = all cores; default: the scene's settings.threads)
   --tile-size N     tile edge in pixels (default: the scene's settings.tile_size, else 128)
-  --stats FILE      write per-node statistics as JSON (never over the scene or a file it reads or writes)
+  --stats FILE      write per-node statistics as JSON, of every frame (never over the scene or a file it
+                    reads or writes; a frame pattern such as #### gives one file per frame)
   --set ID.KEY=VAL  override a node parameter (VAL is YAML, e.g. --set blur.size=24)
   --timestamp       put the write time in EXR and TIFF headers (left out by default, so one
                     scene always gives byte-identical files)
@@ -65,10 +83,12 @@ struct UsageError : std::runtime_error {
 };
 
 struct Options {
-    std::string command, scene, statsFile;
+    std::string command, scene, statsFile, missingFrames, progress;
+    std::optional<std::string> frames;  // given, even empty
     int threads = -1, tileSize = -1;
-    bool quiet = false, verbose = false, timestamp = false;
+    bool quiet = false, verbose = false, timestamp = false, skipExisting = false;
     std::vector<ParamOverride> overrides;
+    std::map<std::string, std::string> variables;
 };
 
 int parseCount(const std::string& flag, const char* text, int lo, int hi) {
@@ -99,7 +119,17 @@ Options parseArgs(int argc, char** argv) {
             } catch (const Error& e) {
                 throw UsageError(e.what());
             }
-        } else if (a == "--quiet" || a == "-q") o.quiet = true;
+        } else if (a == "--var") {
+            try {
+                o.variables.insert_or_assign(parseVariable(next()).first, parseVariable(argv[i]).second);
+            } catch (const Error& e) {
+                throw UsageError(e.what());
+            }
+        } else if (a == "--frames") o.frames = next();
+        else if (a == "--missing-frames") o.missingFrames = next();
+        else if (a == "--progress") o.progress = next();
+        else if (a == "--skip-existing") o.skipExisting = true;
+        else if (a == "--quiet" || a == "-q") o.quiet = true;
         else if (a == "--timestamp") o.timestamp = true;
         else if (a == "-v" || a == "--verbose") o.verbose = true;
         else if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "'");
@@ -121,12 +151,13 @@ std::string jsonString(const std::string& s) {
     return os.str() + '"';
 }
 
-void writeStats(const std::string& path, const RenderStats& stats) {
+// The "nodes" object of a render's statistics.
+std::string nodesJson(const RenderStats& stats, const std::string& indent) {
     std::ostringstream os;
-    os << "{\n  \"nodes\": {";
+    os << "{";
     bool first = true;
     for (const auto& [id, s] : stats.nodes) {
-        os << (first ? "\n" : ",\n") << "    " << jsonString(id) << ": {\"tiles\": " << s.tiles
+        os << (first ? "\n" : ",\n") << indent << "  " << jsonString(id) << ": {\"tiles\": " << s.tiles
            << ", \"skipped_tiles\": " << s.skippedTiles << ", \"seconds\": " << std::setprecision(6) << s.seconds
            << ", \"notes\": [";
         for (size_t i = 0; i < s.notes.size(); ++i) os << (i ? ", " : "") << jsonString(s.notes[i]);
@@ -139,19 +170,57 @@ void writeStats(const std::string& path, const RenderStats& stats) {
         os << "}}";
         first = false;
     }
-    os << "\n  },\n  \"seconds\": " << std::setprecision(6) << stats.seconds << "\n}\n";
+    os << "\n" << indent << "}";
+    return os.str();
+}
+
+// One frame of a shot (none: a still), the graph it renders and the files it writes.
+struct FrameJob {
+    std::optional<int> frame;
+    std::shared_ptr<const Graph> graph;
+    std::vector<std::string> outputs;
+};
+
+struct FrameStats {
+    std::optional<int> frame;
+    RenderStats stats;
+};
+
+// --stats: a still's statistics, or the frames' rendered so far (rewritten after each frame, so
+// an interrupted shot keeps what it did); a frame pattern in the name gives one file per frame.
+void writeStats(const std::string& path, const std::vector<FrameStats>& frames) {
+    auto still = [](const FrameStats& f) {
+        std::ostringstream os;
+        os << "{\n";
+        if (f.frame) os << "  \"frame\": " << *f.frame << ",\n";
+        os << "  \"nodes\": " << nodesJson(f.stats, "  ") << ",\n  \"seconds\": " << std::setprecision(6)
+           << f.stats.seconds << "\n}\n";
+        return os.str();
+    };
+    if (frames.empty()) return;
+    const FrameStats& last = frames.back();
+    if (!last.frame) return writeFileAtomically(path, still(last));
+    if (hasFramePattern(path)) return writeFileAtomically(frameFile(path, *last.frame), still(last));
+    std::ostringstream os;
+    double seconds = 0;
+    os << "{\n  \"frames\": [";
+    for (size_t i = 0; i < frames.size(); ++i) {
+        os << (i ? ",\n" : "\n") << "    {\"frame\": " << *frames[i].frame << ", \"seconds\": " << std::setprecision(6)
+           << frames[i].stats.seconds << ", \"nodes\": " << nodesJson(frames[i].stats, "    ") << "}";
+        seconds += frames[i].stats.seconds;
+    }
+    os << "\n  ],\n  \"seconds\": " << std::setprecision(6) << seconds << "\n}\n";
     writeFileAtomically(path, os.str());
 }
 
 // --stats must never replace what the render reads or makes: refused before anything runs.
-void checkStatsPath(const std::string& path, const Scene& scene, const std::string& scenePath) {
+void checkStatsPath(const std::string& path, const Graph& g, const std::string& scenePath) {
     auto refuse = [&](const std::string& what) {
         throw Error("--stats " + path + ": would overwrite " + what);
     };
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw Error("--stats " + path + ": is a directory, not a file");
     if (sameFile(path, scenePath)) refuse("the scene file");
-    const Graph& g = *scene.graph;
     for (size_t i = 0; i < g.size(); ++i) {
         const Graph::Entry& e = g.entry(i);
         for (const std::string& file : e.node->filesRead())
@@ -159,6 +228,56 @@ void checkStatsPath(const std::string& path, const Scene& scene, const std::stri
         for (const std::string& file : e.node->filesWritten())
             if (sameFile(path, file)) refuse("'" + file + "', which node '" + e.decl.id + "' writes");
     }
+}
+
+LoadOptions loadOptions(const Options& o) {
+    LoadOptions lo;
+    lo.overrides = o.overrides;
+    lo.variables = o.variables;
+    // Errors in these are the scene's input, not misuse of the program: exit 1 like a bad scene.
+    try {
+        if (o.frames) lo.frames = parseFrames(*o.frames);
+    } catch (const Error& e) {
+        throw Error("--frames " + *o.frames + ": " + e.message());
+    }
+    try {
+        if (!o.missingFrames.empty()) lo.missingFrames = parseMissingFrames(o.missingFrames);
+    } catch (const Error& e) {
+        throw Error("--missing-frames " + o.missingFrames + ": " + e.message());
+    }
+    return lo;
+}
+
+// Every frame's graph, built before any frame renders: keys a node refuses, a missing input frame
+// or two frames writing one file fail the shot before it starts.
+std::vector<FrameJob> frameJobs(const Scene& scene) {
+    std::vector<FrameJob> jobs;
+    if (scene.settings.frames.empty()) jobs.push_back({std::nullopt, scene.graph, {}});
+    for (int frame : scene.settings.frames) jobs.push_back({frame, scene.graph->atFrame(frame), {}});
+    std::map<std::string, int> writer;  // the frame writing each file, by its absolute path
+    for (FrameJob& job : jobs)
+        for (int n : job.graph->outputs())
+            for (const std::string& file : job.graph->entry(size_t(n)).node->filesWritten()) {
+                job.outputs.push_back(file);
+                if (!job.frame) continue;
+                std::error_code ec;
+                const std::string id = std::filesystem::weakly_canonical(std::filesystem::absolute(file), ec).string();
+                auto [it, added] = writer.emplace(id, *job.frame);
+                if (!added) {
+                    const Graph::Entry& e = job.graph->entry(size_t(n));
+                    throw Error("frames " + std::to_string(it->second) + " and " + std::to_string(*job.frame) +
+                                    " both write '" + file + "' (put a frame pattern such as #### in its name)",
+                                NodeParams(e.decl).where("file"), e.decl.id);
+                }
+            }
+    return jobs;
+}
+
+bool allExist(const std::vector<std::string>& files) {
+    std::error_code ec;
+    return !files.empty() && std::all_of(files.begin(), files.end(), [&](const std::string& f) {
+        return std::filesystem::exists(f, ec);
+    });
 }
 
 RenderOptions renderOptions(const Options& o, const Scene& scene) {
@@ -172,86 +291,75 @@ RenderOptions renderOptions(const Options& o, const Scene& scene) {
     return ro;
 }
 
-// A one-line bar on stderr, shown only once a render has taken a second (short renders stay quiet).
-class ProgressBar {
-public:
-    explicit ProgressBar(bool enabled) : enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
-    ~ProgressBar() {
-        if (shown_) std::fprintf(stderr, "\r%60s\r", "");
-    }
-    void update(double fraction) {
-        if (!enabled_) return;
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-        if (elapsed < 1.0) return;
-        const int percent = int(fraction * 100);
-        if (percent == lastPercent_) return;
-        lastPercent_ = percent;
-        shown_ = true;
-        const int width = 40, filled = int(fraction * width);
-        std::fprintf(stderr, "\r[%s%s] %3d%%  %.1fs", std::string(size_t(filled), '#').c_str(),
-                     std::string(size_t(width - filled), ' ').c_str(), percent, elapsed);
-        std::fflush(stderr);
-    }
-
-private:
-    bool enabled_;
-    std::chrono::steady_clock::time_point start_;
-    int lastPercent_ = -1;
-    bool shown_ = false;
-};
-
 // Data problems the render worked around (e.g. NaN pixels replaced) are warnings, always shown,
 // --quiet or not: a farm log is where they matter most.
-void warnAboutCounts(const Engine& engine) {
+void warnAboutCounts(const Engine& engine, const std::string& ofFrame, ShotProgress& progress) {
     const Graph& g = engine.graph();
     for (size_t i = 0; i < g.size(); ++i) {
         const auto& e = g.entry(i);
         for (const auto& [event, n] : engine.stats().nodes.at(e.decl.id).counts)
-            std::cerr << "filmcomp: warning: node '" << e.decl.id << "' (" << e.decl.type << "): " << n << " " << event
-                      << "\n";
+            progress.message("filmcomp: warning" + ofFrame + ": node '" + e.decl.id + "' (" + e.decl.type +
+                             "): " + std::to_string(n) + " " + event);
+    }
+}
+
+void printVerbose(const Engine& engine) {
+    const Graph& g = engine.graph();
+    for (size_t i = 0; i < g.size(); ++i) {
+        const auto& e = g.entry(i);
+        const NodeStats& s = engine.stats().nodes.at(e.decl.id);
+        std::cerr << e.decl.id << " (" << e.decl.type << "): " << s.tiles << " tiles, " << s.skippedTiles
+                  << " skipped, " << std::fixed << std::setprecision(3) << s.seconds << " s\n";
+        for (const std::string& note : s.notes) std::cerr << "  " << e.decl.type << ": " << note << "\n";
     }
 }
 
 int render(const Options& o, const std::shared_ptr<const CancelToken>& cancel) {
-    Scene scene = loadScene(o.scene, o.overrides);
+    const ProgressMode mode = o.progress.empty() ? filmcomp::cli::defaultProgressMode(o.quiet, isatty(STDERR_FILENO))
+                                                 : filmcomp::cli::parseProgressMode(o.progress);
+    Scene scene = loadScene(o.scene, loadOptions(o));
     if (scene.graph->outputs().empty())
         throw Error("the scene has no output (Write) node to render", SourceLocation{o.scene, 0, 0});
-    if (!o.statsFile.empty()) checkStatsPath(o.statsFile, scene, o.scene);
+    const std::vector<FrameJob> jobs = frameJobs(scene);
+    if (!o.statsFile.empty())
+        for (const FrameJob& job : jobs)
+            checkStatsPath(job.frame ? frameFile(o.statsFile, *job.frame) : o.statsFile, *job.graph, o.scene);
     RenderOptions ro = renderOptions(o, scene);
-    ProgressBar bar(!o.quiet && isatty(STDERR_FILENO));
-    ro.progress = [&bar](double f) { bar.update(f); };
+    ShotProgress progress(mode, jobs.size());
+    ro.progress = [&progress](double f) { progress.update(f); };
     ro.cancel = cancel;
+    // One engine for the shot: each frame renders the graph at that frame, and what does not
+    // depend on the frame (a still plate's tiles, the colour config) is not made again.
     Engine engine(scene.graph, ro);
-    try {
-        engine.renderOutputs();
-    } catch (...) {
-        if (!o.statsFile.empty()) writeStats(o.statsFile, engine.stats());
-        throw;
-    }
-    if (!o.statsFile.empty()) writeStats(o.statsFile, engine.stats());
-    warnAboutCounts(engine);
-    if (o.verbose) {
-        const Graph& g = engine.graph();
-        for (size_t i = 0; i < g.size(); ++i) {
-            const auto& e = g.entry(i);
-            const NodeStats& s = engine.stats().nodes.at(e.decl.id);
-            std::cerr << e.decl.id << " (" << e.decl.type << "): " << s.tiles << " tiles, " << s.skippedTiles
-                      << " skipped, " << std::fixed << std::setprecision(3) << s.seconds << " s\n";
-            for (const std::string& note : s.notes) std::cerr << "  " << e.decl.type << ": " << note << "\n";
+    std::vector<FrameStats> stats;
+    for (const FrameJob& job : jobs) {
+        const std::optional<int> frame = job.frame;
+        if (o.skipExisting && allExist(job.outputs)) {
+            progress.skipFrame(frame, "its output exists");
+            continue;
         }
-    }
-    if (!o.quiet) {
-        const Graph& g = engine.graph();
-        for (int n : g.outputs()) {
-            const Value* file = NodeParams(g.entry(size_t(n)).decl).find("file");
-            if (file) std::cout << "wrote " << NodeParams(g.entry(size_t(n)).decl).path("file") << "\n";
+        if (job.frame) engine.setFrame(*job.frame);
+        progress.startFrame(frame);
+        try {
+            engine.renderOutputs();
+        } catch (...) {
+            stats.push_back({job.frame, engine.stats()});
+            if (!o.statsFile.empty()) writeStats(o.statsFile, stats);
+            throw;
         }
+        stats.push_back({job.frame, engine.stats()});
+        if (!o.statsFile.empty()) writeStats(o.statsFile, stats);
+        progress.finishFrame(frame);
+        warnAboutCounts(engine, job.frame ? " (frame " + std::to_string(*frame) + ")" : "", progress);
+        if (o.verbose) printVerbose(engine);
+        if (!o.quiet)
+            for (const std::string& file : job.outputs) std::cout << "wrote " << file << std::endl;
     }
     return 0;
 }
 
 int graphviz(const Options& o) {
-    Scene scene = loadScene(o.scene, o.overrides);
+    Scene scene = loadScene(o.scene, loadOptions(o));
     const Graph& g = *scene.graph;
     std::cout << "digraph filmcomp {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n";
     for (size_t i = 0; i < g.size(); ++i) {
@@ -339,12 +447,15 @@ int main(int argc, char** argv) {
             return render(o, std::shared_ptr<const CancelToken>(token, [](const CancelToken*) {}));
         }
         if (o.command == "validate") {
-            // Beyond parsing: every node's image description, so missing files and channel
-            // mismatches are found without rendering.
-            Scene scene = loadScene(o.scene, o.overrides);
+            // Beyond parsing: every frame's graph, and every node's image description at each
+            // frame, so missing files and channel mismatches are found without rendering.
+            Scene scene = loadScene(o.scene, loadOptions(o));
             Engine engine(scene.graph, renderOptions(o, scene));
-            for (size_t i = 0; i < scene.graph->size(); ++i)
-                if (!scene.graph->entry(i).node->isOutput()) engine.info(scene.graph->entry(i).decl.id);
+            for (const FrameJob& job : frameJobs(scene)) {
+                if (job.frame) engine.setFrame(*job.frame);
+                for (size_t i = 0; i < job.graph->size(); ++i)
+                    if (!job.graph->entry(i).node->isOutput()) engine.info(job.graph->entry(i).decl.id);
+            }
             std::cout << o.scene << ": ok\n";
             return 0;
         }

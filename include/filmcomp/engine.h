@@ -72,8 +72,13 @@ public:
     Engine(const Engine&) = delete;
     Engine& operator=(const Engine&) = delete;
 
-    const Graph& graph() const;
+    const Graph& graph() const;  // at the current frame
     ImageInfo info(const std::string& nodeId);
+
+    // Renders from now on are of `frame` of a shot: the graph at that frame (Graph::atFrame) and
+    // settings.camera resolved there. What does not depend on the frame keeps its cached tiles.
+    // The engine starts at the graph's own frame (RenderOptions::settings.frame, if given, wins).
+    void setFrame(int frame);
 
     // Pixels of one node over `region` (its whole data window when empty), into memory.
     ImageBuffer render(const std::string& nodeId, const Box2i& region = {});

@@ -12,6 +12,9 @@ struct SourceLocation {
     std::string file;
     int line = 0;    // 1-based; 0 = unknown
     int column = 0;  // 1-based; 0 = unknown
+    // Given on the command line (--set) rather than in a file: relative paths in it are relative
+    // to the current folder, not the scene's.
+    bool commandLine = false;
 
     // Anything to show: a file position, or a named origin such as "--set blur.size".
     bool known() const { return line > 0 || !file.empty(); }

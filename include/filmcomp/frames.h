@@ -9,6 +9,12 @@
 
 namespace filmcomp {
 
+// What a Read of an image sequence does when a frame's file is missing: fail naming the frame
+// and the file, give black (the size and channels of the nearest frame on disk), or hold the
+// nearest earlier frame on disk (the nearest later one before the first), as Nuke's Read does.
+enum class MissingFrames { Error, Black, Hold };
+MissingFrames parseMissingFrames(const std::string& text);  // "error" | "black" | "hold"; throws Error
+
 // More frames than any shot has (an hour at 240 fps is 864000): a typo, not a wish.
 constexpr size_t kMaxFrames = 1'000'000;
 

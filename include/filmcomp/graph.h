@@ -5,24 +5,39 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 namespace filmcomp {
 
-class Graph {
+class Graph : public std::enable_shared_from_this<Graph> {
 public:
     struct Entry {
-        std::unique_ptr<const Node> node;  // never changes: renders keep their state in plans
-        NodeDecl decl;
+        // Never changes (renders keep their state in plans), so the graphs of a shot's frames
+        // share the nodes that do not depend on the frame.
+        std::shared_ptr<const Node> node;
+        NodeDecl decl;  // as the node was built: keyframed values resolved at decl.frame
         std::vector<int> inputs;  // per input slot: index of the source node, -1 if unconnected
         uint64_t hash = 0;        // hash(type, parameters, input hashes): the cache identity
     };
 
-    // Throws filmcomp::Error (with the declaration's location) on any problem.
+    // Throws filmcomp::Error (with the declaration's location) on any problem. Declarations may
+    // hold keyframed values and frame-numbered files (animation.h, frames.h): they are resolved
+    // at each declaration's `frame`, and are an error in a declaration without one. The registry
+    // must outlive the graph (atFrame() builds nodes from it).
     static std::shared_ptr<const Graph> build(std::vector<NodeDecl> decls,
                                               const NodeRegistry& registry = NodeRegistry::builtin());
+
+    // The same graph at another frame of a shot: the nodes whose declarations are keyframed or
+    // name a frame-numbered file are built again at `frame`, the others are shared (so are their
+    // cached tiles). Throws like build() when a node refuses its values at that frame.
+    std::shared_ptr<const Graph> atFrame(int frame) const;
+    // The frame the graph was built at; none for a still.
+    std::optional<int> frame() const { return frame_; }
+    // Whether any node depends on the frame.
+    bool animated() const;
 
     size_t size() const { return entries_.size(); }
     const Entry& entry(size_t index) const { return entries_[index]; }
@@ -39,6 +54,14 @@ public:
 
 private:
     Graph() = default;
+    void makeNode(size_t index, std::optional<int> frame);
+    void finish();  // checks the files and hashes the entries, once their nodes are made
+
+    const NodeRegistry* registry_ = nullptr;
+    std::optional<int> frame_;
+    std::vector<NodeDecl> declared_;      // as given to build(), for atFrame()
+    std::vector<bool> frameDependent_;  // per entry: keyframed, or names a frame-numbered file
+    std::vector<bool> namesSequence_;   // per entry: names a frame-numbered file
     std::vector<Entry> entries_;
     std::vector<int> order_;
     std::unordered_map<std::string, int> index_;  // by id

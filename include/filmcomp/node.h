@@ -3,6 +3,7 @@
 // tile is computed); the engine alone decides order, threads and caching (Halide's split). Nodes
 // never see tiles of other nodes except through the contexts below.
 #include <filmcomp/error.h>
+#include <filmcomp/frames.h>
 #include <filmcomp/image.h>
 #include <filmcomp/value.h>
 
@@ -58,6 +59,11 @@ struct NodeDecl {
     Value::Map params;
     SourceLocation where;
     std::string baseDir;  // folder that relative file paths are relative to ("" = current dir)
+    // The frame of a shot this declaration is built for (keyframed values are resolved and
+    // frame-numbered files named at it); none for a still.
+    std::optional<int> frame;
+    // What a Read of a frame-numbered file does when the frame's file is missing.
+    MissingFrames missingFrames = MissingFrames::Error;
 };
 
 // A declaration read against its node type's parameters. The typed getters return the value
@@ -83,7 +89,11 @@ public:
     bool boolean(const std::string& name) const;
     std::string string(const std::string& name) const;  // also an Enum's choice
     std::vector<double> numbers(const std::string& name) const;
-    std::string path(const std::string& name) const;  // required file path, resolved
+    // A required file path, resolved: relative to the scene's folder (to the current one when
+    // given on the command line), a frame pattern replaced by the declaration's frame (an error
+    // without one).
+    std::string path(const std::string& name) const;
+    std::string pathPattern(const std::string& name) const;  // path() before the frame is put in
     SourceLocation where(const std::string& name) const;  // the value's location, else the node's
     [[noreturn]] void fail(const std::string& name, const std::string& message) const;
 
@@ -109,7 +119,8 @@ private:
 
 // Per-render facts nodes may consult, e.g. the physical camera declared once in the scene.
 struct RenderSettings {
-    Value camera;  // settings.camera of the scene (a map), or null
+    Value camera;  // settings.camera of the scene (a map) resolved at `frame`, or null
+    std::optional<int> frame;  // the frame of a shot being rendered; none for a still
     // Outputs carry the time they were written (EXR capDate, TIFF DateTime). Off by default, so
     // one scene gives byte-identical files (`filmcomp render --timestamp` turns it on).
     bool fileTimestamps = false;

@@ -4,6 +4,7 @@
 // never depends on YAML.
 #include <filmcomp/error.h>
 
+#include <functional>
 #include <map>
 #include <string>
 #include <utility>
@@ -52,6 +53,10 @@ public:
     std::string describe() const;   // "a number", "a list", ... for messages
     std::string canonical() const;  // stable, exact text used for hashing
     std::string str() const;        // as a scene would spell it, for people: 0.18, auto, [u, v]
+
+    // A copy with every string inside (quoted or plain, map keys aside) replaced by
+    // `edit(text, where)`; plain scalars stay plain, so "${SIZE}" that becomes "24" is a number.
+    Value withStrings(const std::function<std::string(const std::string&, const SourceLocation&)>& edit) const;
 
     SourceLocation where;
 

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <array>
 #include <iomanip>
+#include <list>
+#include <mutex>
 #include <sstream>
 #include <cfloat>
 #include <cmath>
@@ -168,7 +170,8 @@ public:
         : ScatterOp(p, OrdinaryInput::Normalise),
           apertureFile_(apertureImageFile(p)),
           apertureVersion_(apertureFile_.empty() ? "" : fileVersion(apertureFile_)),
-          shape_(readAperture(p)) {
+          shape_(readAperture(p)),
+          apertureKey_(p.value("aperture").canonical() + "|" + apertureVersion_) {
         depthChannel_ = p.has("depth_channel") ? p.string("depth_channel") : "";
         occlusionLayers_ = p.boolean("occlusion") ? p.integer("depth_layers") : 1;
         // Preview's fewer levels are its own default; levels given are kept.
@@ -245,17 +248,47 @@ public:
 
     // Stains of one resolution: the bank, and its point reflections for a camera's near field.
     struct StainSet {
-        std::shared_ptr<StainBank> bank;
-        std::vector<Stain> flipped;
+        StainBank bank;
+        std::vector<Stain> flipped;  // empty without a lens
     };
+
+    // The stain set of this aperture at `diameter`, from the few kept across renders: the frames of
+    // a shot ask for the same ones (unless their depths change the largest stain), and building
+    // them is a fixed cost per render (about 0.1 s for 256 levels up to 128 px).
+    std::shared_ptr<const StainSet> stainSet(double diameter, bool withLens, bool& kept) const {
+        static std::mutex mutex;
+        static std::list<std::pair<std::string, std::shared_ptr<const StainSet>>> recent;  // most recent first
+        constexpr size_t kKept = 8;
+        std::ostringstream key;
+        key << apertureKey_ << "|" << std::hexfloat << diameter << "|" << levels_ << "|" << withLens;
+        {
+            std::lock_guard<std::mutex> lock(mutex);
+            for (auto it = recent.begin(); it != recent.end(); ++it)
+                if (it->first == key.str()) {
+                    recent.splice(recent.begin(), recent, it);
+                    kept = true;
+                    return it->second;
+                }
+        }
+        // Built without the lock: another render may build the same set meanwhile, which only
+        // costs time.
+        StainBank bank(shape_, diameter, levels_);
+        std::vector<Stain> flipped = withLens ? flipAll(bank) : std::vector<Stain>{};
+        auto made = std::make_shared<const StainSet>(StainSet{std::move(bank), std::move(flipped)});
+        std::lock_guard<std::mutex> lock(mutex);
+        recent.emplace_front(key.str(), made);
+        if (recent.size() > kKept) recent.pop_back();
+        kept = false;
+        return made;
+    }
 
     // What this render's frame asks for: where depth is, the lens, the stains, the layers.
     struct DefocusPlan : ScatterPlan {
         double imageWidth = 0;
         int depthSlot = -1, depthIndex = -1;  // -1: no depth (constant size)
         std::optional<ThinLens> lens;         // the node's, or settings.camera's
-        std::array<StainSet, StainField::kResolutions> stainSets;
-        const StainBank* bank = nullptr;  // stainSets[0].bank: levels and full-resolution stains
+        std::array<std::shared_ptr<const StainSet>, StainField::kResolutions> stainSets;  // null: not used
+        const StainBank* bank = nullptr;  // stainSets[0]->bank: levels and full-resolution stains
         int layers = 1;
         double layerFrom = 0, layerTo = 1;  // layer coordinates of the farthest and nearest depth
         bool depthDriven() const { return depthSlot >= 0; }
@@ -309,18 +342,18 @@ public:
         for (int shift = 0; shift <= StainField::kMaxScaleShift; ++shift) {
             const double from = shift > 0 ? coarseFrom_[size_t(shift - 1)] : 0;
             if (shift > 0 && (from <= 0 || from > maxDiameter)) continue;
-            StainSet& set = p.stainSets[size_t(shift)];
-            set.bank = std::make_shared<StainBank>(shape_, maxDiameter / double(1 << shift), levels_);
             // In front of the focus plane a thin lens images the aperture upside down (point-reflected).
-            if (p.lens) set.flipped = flipAll(*set.bank);
+            bool kept = false;
+            p.stainSets[size_t(shift)] = stainSet(maxDiameter / double(1 << shift), p.lens.has_value(), kept);
+            if (kept && shift == 0) ctx.note("stains kept from an earlier render");
         }
-        p.bank = p.stainSets[0].bank.get();
+        p.bank = &p.stainSets[0]->bank;
         // Coarse stains land on a cell up to 2^shift px from their source and are read back
         // bilinearly: the reach grows by 3 coarse cells.
         p.reach = p.bank->maxReach();
         for (int shift = 1; shift <= StainField::kMaxScaleShift; ++shift)
-            if (p.stainSets[size_t(shift)].bank)
-                p.reach = std::max(p.reach, (p.stainSets[size_t(shift)].bank->maxReach() + 3) << shift);
+            if (p.stainSets[size_t(shift)])
+                p.reach = std::max(p.reach, (p.stainSets[size_t(shift)]->bank.maxReach() + 3) << shift);
         if (p.depthDriven()) resolveCells(p);
         if (p.bank->maxReach() == 0) {
             std::ostringstream largest;
@@ -335,15 +368,15 @@ public:
     void stains(TileContext& ctx, const Plan& opPlan, const ImageBuffer& src, StainField& field) const override {
         const DefocusPlan& p = planAs<DefocusPlan>(opPlan);
         const Box2i& region = field.region;
-        const bool coarse = p.stainSets[1].bank != nullptr;
+        const bool coarse = p.stainSets[1] != nullptr;
         if (coarse) field.scaleShift.assign(field.perPixel.size(), 0);
         auto assign = [&](size_t i, double signedDiameter) {
             const int level = p.bank->levelFor(std::fabs(signedDiameter));
             // Hot: once per source pixel per tile, so the level's diameter is looked up only when
             // a coarse resolution could take it.
             const int shift = coarse ? shiftOf(p, level) : 0;
-            const StainSet& set = p.stainSets[size_t(shift)];
-            field.perPixel[i] = signedDiameter < 0 && !set.flipped.empty() ? &set.flipped[size_t(level)] : &set.bank->stain(level);
+            const StainSet& set = *p.stainSets[size_t(shift)];
+            field.perPixel[i] = signedDiameter < 0 && !set.flipped.empty() ? &set.flipped[size_t(level)] : &set.bank.stain(level);
             if (coarse) field.scaleShift[i] = uint8_t(shift);
         };
         if (!p.depthDriven()) {
@@ -370,7 +403,7 @@ private:
     int shiftOf(const DefocusPlan& p, int level) const {
         int shift = 0;
         for (int k = 1; k <= StainField::kMaxScaleShift; ++k)
-            if (p.stainSets[size_t(k)].bank && p.bank->diameter(level) >= coarseFrom_[size_t(k - 1)]) shift = k;
+            if (p.stainSets[size_t(k)] && p.bank->diameter(level) >= coarseFrom_[size_t(k - 1)]) shift = k;
         return shift;
     }
 
@@ -382,7 +415,7 @@ private:
         ReachGrid::CellStains widest;
         for (int level = 0; level < p.bank->levels(); ++level) {
             const int shift = shiftOf(p, level);
-            const Stain& stain = p.stainSets[size_t(shift)].bank->stain(level);
+            const Stain& stain = p.stainSets[size_t(shift)]->bank.stain(level);
             widest.reach = std::max(widest.reach, shift == 0 ? stain.reach : (stain.reach + 3) << shift);
             widest.identity = widest.identity && shift == 0 && kernels::isIdentity(stain);
             upTo[size_t(level)] = widest;
@@ -441,6 +474,7 @@ private:
     std::string apertureFile_;     // "" unless the aperture is an image
     std::string apertureVersion_;  // fileVersion() of it when shape_ was read
     ApertureShape shape_;
+    std::string apertureKey_;  // what makes shape_, for stainSet()
     std::string depthChannel_;  // "" = Z, or the depth input's only channel
     int levels_;
     double size_ = 0;

@@ -127,6 +127,24 @@ TEST(Shots, AStillPlateIsDecodedOnceForTheWholeShot) {
     }
 }
 
+TEST(Shots, DefocusKeepsItsStainsFromFrameToFrame) {
+    TempDir dir;
+    for (int frame = 1; frame <= 2; ++frame) writeFrame(dir.file("plate.000" + std::to_string(frame) + ".exr"), frame);
+    const Scene scene = parseScene("filmcomp: 1\nsettings: {frames: 1-2}\nnodes:\n"
+                                   "  - {id: plate, type: Read, file: plate.####.exr}\n"
+                                   "  - {id: blur, type: Defocus, in: plate, size: 13.375}\n",
+                                   "test.yaml", dir.path().string());
+    Engine engine(scene.graph, isolatedOptions());
+    const std::string kept = "stains kept from an earlier render";
+    engine.render("blur");
+    EXPECT_THAT(engine.stats().nodes.at("blur").notes, ::testing::Not(::testing::Contains(kept)));
+    engine.setFrame(2);
+    const ImageBuffer second = engine.render("blur");
+    EXPECT_THAT(engine.stats().nodes.at("blur").notes, ::testing::Contains(kept));
+    // That the kept stains are the stains a frame makes alone: ShotsCli.RendersEveryFrameAsASingleFrameRenderWould.
+    EXPECT_EQ(second.box(), Box2i(0, 0, 40, 24));
+}
+
 TEST(Shots, SequencesAndKeysNeedAFrame) {
     EXPECT_THAT(loadErrorOf("filmcomp: 1\nnodes:\n  - {id: r, type: Read, file: plate.####.exr}\n"),
                 HasSubstr("test.yaml:3:31: node 'r': 'file': 'plate.####.exr' names a frame sequence"));
@@ -206,7 +224,8 @@ settings: {frames: 1-3}
 nodes:
   - {id: plate, type: Read, file: in/plate.####.exr}
   - {id: grade, type: Grade, in: plate, gain: {keys: [[1, 1], [3, 0.5]]}}
-  - {id: out, type: Write, in: grade, file: out/comp.%04d.exr}
+  - {id: blur, type: Defocus, in: grade, size: 5}
+  - {id: out, type: Write, in: blur, file: out/comp.%04d.exr}
 )";
 
 struct ShotDir {

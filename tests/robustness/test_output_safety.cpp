@@ -4,6 +4,8 @@
 // render. Whatever happens: no temporary left behind by a catchable end, the previous output
 // byte-identical unless a complete new one replaced it, and leftovers of a SIGKILL removed by
 // the next render into that folder.
+#include <filmcomp/frames.h>
+
 #include "tests/robustness/robustness_util.h"
 
 #include <OpenImageIO/imageio.h>
@@ -84,6 +86,16 @@ public:
     bool waitForTemporary(const fs::path& folder, int seconds) {
         while (Clock::now() - start_ < std::chrono::seconds(seconds)) {
             if (!temporariesIn(folder).empty()) return true;
+            if (poll()) return false;
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        return false;
+    }
+
+    // Waits until `file` exists (true) or the render ends first or takes more than `seconds`.
+    bool waitForFile(const fs::path& file, int seconds) {
+        while (Clock::now() - start_ < std::chrono::seconds(seconds)) {
+            if (fs::exists(file)) return true;
             if (poll()) return false;
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
@@ -189,6 +201,31 @@ TEST(OutputSafety, SignalDuringTheComputationCancelsTheRender) {
         EXPECT_EQ(temporariesIn(f.dir()), std::vector<std::string>{});
         EXPECT_EQ(readBytes(f.path("out.exr")), plateExrBytes());
     }
+}
+
+TEST(OutputSafety, SignalDuringAShotKeepsTheFramesDoneAndTheRestResumes) {
+    RobustFolder f;
+    f.scene("filmcomp: 1\nsettings: {frames: 1-40}\nnodes:\n"
+            "  - {id: c, type: Checkerboard, size: [1500, 1500], square: {keys: [[1, 4], [40, 44]]}}\n"
+            "  - {id: film, type: ToFilmSpace, in: c}\n  - {id: blur, type: Defocus, in: film, size: 60}\n"
+            "  - {id: back, type: FromFilmSpace, in: blur}\n  - {id: out, type: Write, in: back, file: out.####.exr}\n");
+    BackgroundRender render(f.dir());
+    ASSERT_TRUE(render.waitForFile(f.path("out.0002.exr"), kStartSeconds)) << render.wait(0).out;
+    render.signal(SIGTERM);
+    const CliResult r = render.wait(kEndSeconds);
+    EXPECT_EQ(r.status, 128 + SIGTERM) << r.out;
+    EXPECT_EQ(temporariesIn(f.dir()), std::vector<std::string>{});
+    int done = 0;
+    while (fs::exists(f.path(filmcomp::frameFile("out.####.exr", done + 1)))) ++done;
+    ASSERT_GE(done, 2);
+    ASSERT_LT(done, 40) << "the shot ended before the signal";
+    const std::string first = readBytes(f.path("out.0001.exr"));
+    const CliResult resumed = f.run("render scene.yaml --skip-existing --frames 1-" + std::to_string(done + 1) +
+                                    " --progress lines");
+    EXPECT_EQ(resumed.status, 0) << resumed.out;
+    EXPECT_NE(resumed.out.find("frame " + std::to_string(done) + " skipped"), std::string::npos) << resumed.out;
+    EXPECT_NE(resumed.out.find("frame " + std::to_string(done + 1) + " done in"), std::string::npos) << resumed.out;
+    EXPECT_EQ(readBytes(f.path("out.0001.exr")), first);
 }
 
 TEST(OutputSafety, SigkillLeftoverIsRemovedByTheNextRenderIntoTheFolder) {

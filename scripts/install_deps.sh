@@ -7,6 +7,7 @@ packages=(
   libopenimageio-dev openimageio-tools libopencolorio-dev libtbb-dev libyaml-cpp-dev libopenexr-dev
   libgtest-dev libbenchmark-dev
   python3-numpy python3-matplotlib python3-openimageio
+  slurmctld slurmd slurm-client munge  # `filmcomp farm` and its test (scripts/slurm_local.sh)
 )
 [[ "${1:-}" == "--sanitize" ]] && packages+=(clang libclang-rt-14-dev)
 [[ "${1:-}" == "--fuzz" ]] && packages+=(clang libclang-rt-14-dev)

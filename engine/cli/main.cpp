@@ -1,4 +1,6 @@
 // filmcomp command line: a thin client of the engine library.
+#include "engine/cli/farm.h"
+
 #include <filmcomp/engine.h>
 #include <filmcomp/frames.h>
 #include <filmcomp/output_file.h>
@@ -426,9 +428,10 @@ int listNodes() {
 int main(int argc, char** argv) {
     if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
                       std::strcmp(argv[1], "help") == 0)) {
-        std::cout << kUsage;
+        std::cout << kUsage << "\nfarm:" << kFarmUsage;
         return 0;
     }
+    if (argc >= 2 && std::strcmp(argv[1], "farm") == 0) return farmCommand(argc - 2, argv + 2);
     Options o;
     try {
         o = parseArgs(argc, argv);

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -149,7 +150,14 @@ void Graph::makeNode(size_t index, std::optional<int> frame) {
         if (!frame)
             throw Error("'" + key + "' is keyframed, so the scene renders frames: give --frames or settings.frames",
                         value.where, decl.id);
+        const SourceLocation where = value.where;
         value = filmcomp::atFrame(value, *frame);
+        // Between keys a whole-number parameter takes the nearest whole number, as Nuke's
+        // integer knobs do.
+        if (spec.kind == ParamKind::Integer && value.isNumber()) {
+            value = Value(std::round(value.asNumber()));
+            value.where = where;
+        }
     }
     for (const auto& [key, value] : decl.params) {
         try {

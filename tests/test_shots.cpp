@@ -111,6 +111,14 @@ nodes:
     EXPECT_EQ(scene.graph->atFrame(1), scene.graph);
 }
 
+TEST(Shots, KeyedWholeNumbersTakeTheNearestWholeNumber) {
+    const Scene scene = sceneFromText("filmcomp: 1\nsettings: {frames: 1-3}\nnodes:\n"
+                                      "  - {id: c, type: Checkerboard, square: {keys: [[1, 2], [3, 3]]}}\n");
+    const Value* square = NodeParams(entryOf(*scene.graph->atFrame(2), "c").decl).find("square");
+    ASSERT_TRUE(square);
+    EXPECT_EQ(square->asNumber(), 3) << "2.5 rounds away from zero";
+}
+
 TEST(Shots, AStillPlateIsDecodedOnceForTheWholeShot) {
     TempDir dir;
     writeFrame(dir.file("still.exr"), 0);

@@ -36,12 +36,12 @@ extern char** environ;
 namespace filmcomp {
 
 const char* const kFarmUsage = R"(
-  filmcomp farm submit SCENE --frames LIST [--chunk N] [--max-parallel N] [--partition P]
+  filmcomp farm submit SCENE [--frames LIST] [--chunk N] [--max-parallel N] [--partition P]
                              [--log-dir DIR] [--wait] [render options for every task]
   filmcomp farm status JOBID
 
 farm options (Slurm; scripts/slurm_local.sh starts a one-machine cluster):
-  --frames LIST     frames to render, required (settings.frames is not read yet):
+  --frames LIST     frames to render (default: the scene's settings.frames):
                     1001-1100, 1-10x2, 1,5,9, 1001-1010,1020
   --chunk N         frames per array task, in the order written (default 10)
   --max-parallel N  at most N tasks running at once
@@ -406,7 +406,9 @@ Job waitForJob(Job job) {
 // Commands
 
 struct SubmitOptions {
-    std::string scene, frames, partition, logDir;
+    std::string scene, partition, logDir;
+    std::optional<std::string> frames;  // else the scene's settings.frames
+    LoadOptions load;  // what the tasks' options do to the scene, to check it before submitting
     size_t chunk = 10;
     int maxParallel = 0;  // 0 = no limit
     bool wait = false;
@@ -444,20 +446,26 @@ SubmitOptions parseSubmit(int argc, char** argv) {
         else if (a == "--set") {
             const std::string value = next();
             try {
-                parseOverride(value);
+                o.load.overrides.push_back(parseOverride(value));
             } catch (const Error& e) {
                 throw UsageError(e.what());
             }
             passOn(value);
         } else if (a == "--var") {
             const std::string value = next();
-            if (value.find('=') == std::string::npos || value[0] == '=')
-                throw UsageError("--var expects NAME=VALUE, got '" + value + "'");
+            try {
+                o.load.variables.insert_or_assign(parseVariable(value).first, parseVariable(value).second);
+            } catch (const Error& e) {
+                throw UsageError(e.what());
+            }
             passOn(value);
         } else if (a == "--missing-frames") {
             const std::string value = next();
-            if (value != "error" && value != "black" && value != "hold")
-                throw UsageError("--missing-frames expects error, black or hold, got '" + value + "'");
+            try {
+                o.load.missingFrames = parseMissingFrames(value);
+            } catch (const Error& e) {
+                throw UsageError("--missing-frames " + value + ": " + e.message());
+            }
             passOn(value);
         } else if (a == "--threads") passOn(std::to_string(parseWhole(a, next(), 0, 1024)));
         else if (a == "--tile-size") passOn(std::to_string(parseWhole(a, next(), 8, 4096)));
@@ -466,7 +474,6 @@ SubmitOptions parseSubmit(int argc, char** argv) {
         else throw UsageError("farm submit: unexpected argument '" + a + "'");
     }
     if (o.scene.empty()) throw UsageError("farm submit needs a scene file");
-    if (o.frames.empty()) throw UsageError("farm submit needs --frames LIST (settings.frames is not read yet)");
     return o;
 }
 
@@ -496,13 +503,15 @@ std::string selfPath() {
     return self.string();
 }
 
-int submit(const SubmitOptions& o) {
-    std::vector<int> frames;
+int submit(SubmitOptions o) {
     try {
-        frames = parseFrames(o.frames);
+        if (o.frames) o.load.frames = parseFrames(*o.frames);
     } catch (const Error& e) {
-        throw UsageError("--frames: " + std::string(e.what()));
+        throw Error("--frames " + *o.frames + ": " + e.message());
     }
+    // Checked here, not by every task: a scene that cannot load fails once, before any job.
+    const std::vector<int> frames = loadScene(o.scene, o.load).settings.frames;
+    if (frames.empty()) throw Error("farm submit " + o.scene + ": the scene is a still: give --frames or settings.frames");
     const std::string sbatch = slurmProgram("sbatch");
     namespace fs = std::filesystem;
     const fs::path scene = fs::absolute(o.scene).lexically_normal();

@@ -29,7 +29,7 @@ nodes:
     camera: {focal_length_mm: 35, fstop: 2.8, sensor_width_mm: 36,
              focus_distance: {keys: [[1, 3], [$frames, 12]], interpolation: smooth}}
   - {id: back, type: FromFilmSpace, in: blur}
-  - {id: out, type: Write, in: back, file: \${OUT}/comp.####.exr}
+  - {id: out, type: Write, in: back, file: "\${OUT}/comp.####.exr"}
 SCENE
 
 seconds() { date +%s.%N; }

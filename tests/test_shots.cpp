@@ -279,6 +279,24 @@ TEST(ShotsCli, SkipExistingRendersOnlyWhatIsMissing) {
     EXPECT_EQ(std::filesystem::last_write_time(shot.out(1)), before);
 }
 
+TEST(ShotsCli, VariablesComeFromTheCommandLineBeforeTheEnvironment) {
+    ShotDir shot;
+    const std::string scene = writeText(shot.dir, "var.yaml",
+                                        "filmcomp: 1\nnodes:\n  - {id: c, type: Checkerboard, size: [8, 8]}\n"
+                                        "  - {id: out, type: Write, in: c, file: \"${SHOT}_${TAKE}.exr\"}\n");
+    const CliResult r = runCli(shot.dir.path(), "render " + scene + " --var SHOT=sh010 --var TAKE=t1 --var TAKE=t2 --quiet",
+                               120, "SHOT=fromenv");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_TRUE(std::filesystem::exists(shot.dir.file("sh010_t2.exr")));
+    const CliResult fromEnvironment = runCli(shot.dir.path(), "render " + scene + " --var TAKE=t3 --quiet", 120,
+                                             "SHOT=fromenv");
+    ASSERT_EQ(fromEnvironment.status, 0) << fromEnvironment.out;
+    EXPECT_TRUE(std::filesystem::exists(shot.dir.file("fromenv_t3.exr")));
+    const CliResult undefined = shot.run("render " + scene + " --quiet");
+    EXPECT_EQ(undefined.status, 1);
+    EXPECT_THAT(undefined.out, HasSubstr("var.yaml:4:41: undefined variable ${SHOT}"));
+}
+
 TEST(ShotsCli, BadShotsFailBeforeWritingAnything) {
     ShotDir shot;
     struct Case {

@@ -454,7 +454,8 @@ SubmitOptions parseSubmit(int argc, char** argv) {
         } else if (a == "--var") {
             const std::string value = next();
             try {
-                o.load.variables.insert_or_assign(parseVariable(value).first, parseVariable(value).second);
+                auto [name, text] = parseVariable(value);
+                o.load.variables.insert_or_assign(name, text);
             } catch (const Error& e) {
                 throw UsageError(e.what());
             }

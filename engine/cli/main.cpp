@@ -123,7 +123,8 @@ Options parseArgs(int argc, char** argv) {
             }
         } else if (a == "--var") {
             try {
-                o.variables.insert_or_assign(parseVariable(next()).first, parseVariable(argv[i]).second);
+                auto [name, value] = parseVariable(next());
+                o.variables.insert_or_assign(name, value);
             } catch (const Error& e) {
                 throw UsageError(e.what());
             }

@@ -166,5 +166,22 @@ class FarmOnSlurm(unittest.TestCase):
         self.assertFalse(os.path.exists(self.output(5)))
 
 
+class FarmWithoutSlurm(unittest.TestCase):
+    def test_submit_says_slurm_is_missing_and_how_to_install_it(self):
+        with tempfile.TemporaryDirectory(prefix="test_farm-") as folder:
+            scene = os.path.join(folder, "shot.yaml")
+            with open(scene, "w") as f:
+                f.write("filmcomp: 1\nsettings: {frames: 1-2}\nnodes:\n"
+                        "  - {id: c, type: Checkerboard}\n  - {id: out, type: Write, in: c, file: o.####.exr}\n")
+            # A PATH with no Slurm on it: only what the CLI itself needs.
+            run = subprocess.run([CLI, "farm", "submit", scene], env=dict(os.environ, PATH=folder),
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=60)
+            self.assertEqual(run.returncode, 1, run.stderr)
+            self.assertIn("Slurm is not installed", run.stderr)
+            self.assertIn("apt-get install slurm-client", run.stderr)
+            self.assertEqual(len(run.stderr.strip().splitlines()), 1, run.stderr)
+            self.assertEqual(sorted(os.listdir(folder)), ["shot.yaml"], "nothing is written")
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)

@@ -443,29 +443,15 @@ SubmitOptions parseSubmit(int argc, char** argv) {
         }
         else if (a == "--log-dir") o.logDir = next();
         else if (a == "--wait") o.wait = true;
-        else if (a == "--set") {
+        else if (a == "--set" || a == "--var" || a == "--missing-frames") {
+            // Checked as render checks them, so a task never fails on what submit could see.
             const std::string value = next();
             try {
-                o.load.overrides.push_back(parseOverride(value));
+                if (a == "--set") o.load.overrides.push_back(parseOverride(value));
+                else if (a == "--var") o.load.variables.insert_or_assign(parseVariable(value).first, parseVariable(value).second);
+                else o.load.missingFrames = parseMissingFrames(value);
             } catch (const Error& e) {
-                throw UsageError(e.what());
-            }
-            passOn(value);
-        } else if (a == "--var") {
-            const std::string value = next();
-            try {
-                auto [name, text] = parseVariable(value);
-                o.load.variables.insert_or_assign(name, text);
-            } catch (const Error& e) {
-                throw UsageError(e.what());
-            }
-            passOn(value);
-        } else if (a == "--missing-frames") {
-            const std::string value = next();
-            try {
-                o.load.missingFrames = parseMissingFrames(value);
-            } catch (const Error& e) {
-                throw UsageError("--missing-frames " + value + ": " + e.message());
+                throw UsageError(a == "--missing-frames" ? a + " " + value + ": " + e.message() : e.what());
             }
             passOn(value);
         } else if (a == "--threads") passOn(std::to_string(parseWhole(a, next(), 0, 1024)));

@@ -9,6 +9,7 @@
 #   flare.png           examples/flare.yaml: six-ray star filter on the bright lights
 #   chain.png           examples/chain.yaml: a CG element merged over the plate, then Flare,
 #                       Defocus and MotionBlur in one film space
+#   focus_pull.png      examples/focus_pull.yaml: frames 1-4 of a keyframed focus pull, 2 x 2
 # 640 px wide sRGB PNGs; needs a built filmcomp (scripts/build.sh) and oiiotool.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,7 +21,7 @@ mkdir -p "$out"
 # oiiotool converts with filmcomp's own colour config, so both agree on "linear" and "sRGB".
 export OCIO="$root/nodes/ocio/config.ocio"
 
-for scene in defocus defocus_camera constant motion_blur flare chain; do
+for scene in defocus defocus_camera constant motion_blur flare chain focus_pull; do
   "$bin" render "$root/examples/$scene.yaml" --quiet
 done
 
@@ -39,6 +40,10 @@ done
 oiiotool "$root/examples/out/defocus.exr" --ch R,G,B --cut 213x120+590+85 \
   --resize:filter=box 639x360 --colorconvert linear sRGB -d uint8 -o "$out/bokeh_zoom.png"
 
-for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain; do
+# The four frames of the focus pull, 320x180 each, left to right and top to bottom.
+oiiotool $(for f in 1 2 3 4; do printf ' %s --ch R,G,B --resize 320x180' "$root/examples/out/focus_pull.000$f.exr"; done) \
+  --mosaic 2x2 --colorconvert linear sRGB -d uint8 -o "$out/focus_pull.png"
+
+for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull; do
   printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"
 done

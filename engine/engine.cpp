@@ -229,6 +229,8 @@ struct Engine::Impl {
     void atFrame(std::optional<int> frame) {
         if (frame) graph = graph->atFrame(*frame);
         options.settings.frame = frame;
+        // Descriptions asked for outside a render (info(), validate) were of the other frame.
+        for (auto& described : infos) described.reset();
         if (!isAnimated(camera)) return;
         if (!frame)
             throw Error("settings.camera is keyframed, so the scene renders frames: give --frames or settings.frames",

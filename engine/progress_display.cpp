@@ -66,14 +66,13 @@ std::string timeLeftText(double seconds) {
     return text;
 }
 
-std::string barLine(double fraction, double elapsedSeconds, const std::string& frame) {
+std::string barLine(double fraction, double elapsedSeconds, std::optional<double> left, const std::string& frame) {
     const double f = std::clamp(fraction, 0.0, 1.0);
     const int cells = int(f * kBarCells);
     // Rounded down, so 100% means done; the epsilon keeps 0.29 from showing 28%.
     const int percent = int(std::floor(f * 100 + 1e-9));
     char head[16];
     std::snprintf(head, sizeof head, "] %3d%%  ", percent);
-    const std::optional<double> left = secondsLeft(f, elapsedSeconds);
     std::string line = "[" + std::string(size_t(cells), '#') + std::string(size_t(kBarCells - cells), ' ') + head +
                        durationText(elapsedSeconds) + ", " + (left ? timeLeftText(*left) : "estimating");
     if (!frame.empty()) line += "  " + frame;
@@ -109,6 +108,7 @@ void ShotProgress::startFrame(std::optional<int> frame) {
     std::lock_guard<std::mutex> lock(mutex_);
     frame_ = frame;
     frameStart_ = Clock::now();
+    if (!firstRendered_) firstRendered_ = frameStart_;
     frameFraction_ = 0;
 }
 
@@ -119,11 +119,22 @@ void ShotProgress::finishFrame(std::optional<int> frame) {
     frameEnded(frame, "done in " + durationText(secondsSince(frameStart_)));
 }
 
-void ShotProgress::skipFrame(std::optional<int> frame, const std::string& why) { frameEnded(frame, "skipped: " + why); }
+void ShotProgress::skipFrame(std::optional<int> frame, const std::string& why) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++framesSkipped_;
+    }
+    frameEnded(frame, "skipped: " + why);
+}
 
 void ShotProgress::message(const std::string& line) {
     std::lock_guard<std::mutex> lock(mutex_);
-    print(line);  // the ticker draws the bar again below it
+    print(line, out_);  // the ticker draws the bar again below it
+}
+
+void ShotProgress::output(const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    print(line, stdout);
 }
 
 void ShotProgress::frameEnded(std::optional<int> frame, const std::string& what) {
@@ -133,7 +144,8 @@ void ShotProgress::frameEnded(std::optional<int> frame, const std::string& what)
     frameFraction_ = 0;
     // A still (no frame) is one render: "done in 1.8 s".
     if (mode_ == ProgressMode::Lines)
-        print(frame ? "frame " + std::to_string(*frame) + " " + what + " " + ofTotal(framesDone_, frameCount_) : what);
+        print(frame ? "frame " + std::to_string(*frame) + " " + what + " " + ofTotal(framesDone_, frameCount_) : what,
+              out_);
     else if (barWidth_ > 0)
         drawBar();
 }
@@ -144,7 +156,12 @@ void ShotProgress::drawBar() {
     std::string frame;
     if (frameCount_ > 1 && frame_)
         frame = "frame " + std::to_string(*frame_) + " " + ofTotal(std::min(framesDone_ + 1, frameCount_), frameCount_);
-    std::string line = barLine(shotFraction_, secondsSince(start_), frame);
+    // Skipped frames took no time: the estimate is of the frames that render, from their pace.
+    const size_t toRender = frameCount_ - std::min(framesSkipped_, frameCount_ - 1);
+    const double rendered = (double(framesDone_ - framesSkipped_) + frameFraction_.load()) / double(toRender);
+    const std::optional<double> left =
+        firstRendered_ ? secondsLeft(std::min(rendered, 1.0), secondsSince(*firstRendered_)) : std::nullopt;
+    std::string line = barLine(shotFraction_, secondsSince(start_), left, frame);
     const size_t width = line.size();
     if (width < barWidth_) line.append(barWidth_ - width, ' ');  // over the rest of a longer line
     std::fprintf(out_, "\r%s", line.c_str());
@@ -159,10 +176,10 @@ void ShotProgress::eraseBar() {
     barWidth_ = 0;
 }
 
-void ShotProgress::print(const std::string& line) {
+void ShotProgress::print(const std::string& line, std::FILE* to) {
     eraseBar();
-    std::fprintf(out_, "%s\n", line.c_str());
-    std::fflush(out_);
+    std::fprintf(to, "%s\n", line.c_str());
+    std::fflush(to);
 }
 
 }  // namespace filmcomp::cli

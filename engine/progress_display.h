@@ -25,8 +25,9 @@ std::optional<double> secondsLeft(double fraction, double elapsedSeconds);
 // "about 12 s left", "about 3 min left", "about 1.5 h left".
 std::string timeLeftText(double seconds);
 // The bar's line, without the carriage return: "[####    ]  42%  1.8 s, about 2 s left" and then
-// `frame` ("frame 1004 (12/100)") when not empty.
-std::string barLine(double fraction, double elapsedSeconds, const std::string& frame);
+// `frame` ("frame 1004 (12/100)") when not empty; "estimating" without `secondsLeft`.
+std::string barLine(double fraction, double elapsedSeconds, std::optional<double> secondsLeft,
+                    const std::string& frame);
 
 // A shot's progress, frame after frame. update() may come from any thread; the rest from the
 // thread rendering the frames.
@@ -42,6 +43,7 @@ public:
     void finishFrame(std::optional<int> frame);    // Lines: "frame 1004 done in 1.8 s (12/100)"; Bar: advances
     void skipFrame(std::optional<int> frame, const std::string& why);  // Lines: "frame 1004 skipped: output exists (13/100)"
     void message(const std::string& line);  // a line of its own, in every mode, without garbling a bar
+    void output(const std::string& line);   // the same on stdout (e.g. "wrote ..."), the bar erased first
 
 private:
     using Clock = std::chrono::steady_clock;
@@ -49,7 +51,7 @@ private:
     void frameEnded(std::optional<int> frame, const std::string& what);
     void drawBar();   // with mutex_ held
     void eraseBar();  // with mutex_ held
-    void print(const std::string& line);  // with mutex_ held
+    void print(const std::string& line, std::FILE* to);  // with mutex_ held
 
     const ProgressMode mode_;
     const size_t frameCount_;
@@ -60,6 +62,8 @@ private:
     std::condition_variable wake_;
     bool stopping_ = false;
     size_t framesDone_ = 0;
+    size_t framesSkipped_ = 0;  // of those, skipped: the time left is estimated from the others
+    std::optional<Clock::time_point> firstRendered_;  // when the first frame not skipped began
     std::optional<int> frame_;  // the one being rendered (none for a still)
     Clock::time_point frameStart_ = start_;
     // Stored by update() without the lock: a terminal slow to take the bar never holds up a tile.

@@ -102,9 +102,11 @@ std::optional<FramePattern> patternAt(const std::string& path, size_t i) {
     return std::nullopt;
 }
 
+// Only in the file's name: folders such as "user@host" or "take#2" are not sequences.
 std::vector<FramePattern> framePatterns(const std::string& path) {
     std::vector<FramePattern> found;
-    for (size_t i = 0; i < path.size();) {
+    const size_t slash = path.rfind('/');
+    for (size_t i = slash == std::string::npos ? 0 : slash + 1; i < path.size();) {
         std::optional<FramePattern> pattern = patternAt(path, i);
         if (!pattern) { ++i; continue; }
         found.push_back(*pattern);
@@ -187,7 +189,7 @@ std::vector<int> framesOnDisk(const std::string& pattern) {
     const fs::path path(pattern);
     const std::string namePattern = path.filename().string();
     const std::vector<FramePattern> patterns = framePatterns(namePattern);
-    if (patterns.empty() || hasFramePattern(path.parent_path().string())) return {};
+    if (patterns.empty()) return {};
     const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
 
     std::vector<int> frames;

@@ -206,7 +206,8 @@ std::shared_ptr<const Graph> Graph::build(std::vector<NodeDecl> decls, const Nod
                 throw e.withContext(decl.id, decl.where);
             }
             animated = animated || (!holdsText(*spec) && isAnimated(value));
-            sequence = sequence || namesSequence(value);
+            // Node ids and choices are never file names.
+            sequence = sequence || (spec->kind != ParamKind::Input && spec->kind != ParamKind::Enum && namesSequence(value));
         }
         // One frame for the whole graph: atFrame() moves all of it.
         if (decl.frame) graph->frame_ = decl.frame;

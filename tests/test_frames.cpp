@@ -168,7 +168,7 @@ TEST(FramePattern, NegativeFramesArePaddedAsPrintfPads) {
 }
 
 TEST(FramePattern, EveryPatternIsReplaced) {
-    EXPECT_EQ(frameFile("v##/shot.%04d.$F.exr", 7), "v07/shot.0007.7.exr");
+    EXPECT_EQ(frameFile("shot.%04d.$F.##.exr", 7), "shot.0007.7.07.exr");
     EXPECT_EQ(frameFile("a##-@@@", 3), "a03-003");
     // Runs of different characters are different patterns.
     EXPECT_EQ(frameFile("##@@", 3), "0303");
@@ -184,7 +184,7 @@ TEST(FramePattern, PathWithoutPatternIsUnchanged) {
 }
 
 TEST(FramePattern, HasFramePatternForEverySpelling) {
-    for (const char* path : {"#", "@", "a.####.exr", "a.@@@@.exr", "%d", "a.%04d.exr", "$F", "a.$F4.exr", "dir#/a.exr"}) {
+    for (const char* path : {"#", "@", "a.####.exr", "a.@@@@.exr", "%d", "a.%04d.exr", "$F", "a.$F4.exr", "dir/a#.exr"}) {
         EXPECT_TRUE(hasFramePattern(path)) << path;
         EXPECT_NE(frameFile(path, 1), path) << path;
     }
@@ -234,13 +234,22 @@ TEST(FramePattern, FramesOnDiskInTheCurrentFolder) {
     EXPECT_THAT(frames, ElementsAre(3));
 }
 
+TEST(FramePattern, FoldersAreNeverSequences) {
+    for (const char* path : {"user@host/plate.exr", "take#2/plate.exr", "a%04d/$F4/plate.exr"}) {
+        EXPECT_FALSE(hasFramePattern(path)) << path;
+        EXPECT_EQ(frameFile(path, 7), path);
+    }
+    EXPECT_EQ(frameFile("user@host/take#2/plate.####.exr", 7), "user@host/take#2/plate.0007.exr");
+}
+
 TEST(FramePattern, FramesOnDiskNeedsThePatternInTheName) {
     TempDir dir;
-    std::filesystem::create_directory(dir.path() / "v01");
-    touch(dir, "v01/s.exr");
+    std::filesystem::create_directory(dir.path() / "v##");
+    touch(dir, "v##/s.exr");
+    touch(dir, "v##/s.03.exr");
     touch(dir, "s.exr");
     EXPECT_THAT(framesOnDisk(dir.file("v##/s.exr")), IsEmpty());
-    EXPECT_THAT(framesOnDisk(dir.file("v##/s.##.exr")), IsEmpty());
+    EXPECT_THAT(framesOnDisk(dir.file("v##/s.##.exr")), ::testing::ElementsAre(3)) << "a folder called v## is a folder";
     EXPECT_THAT(framesOnDisk(dir.file("s.exr")), IsEmpty());
     EXPECT_THAT(framesOnDisk(dir.path().string() + "/"), IsEmpty());
     EXPECT_THAT(framesOnDisk(""), IsEmpty());

@@ -142,10 +142,10 @@ TEST(Progress, FormatsDurationsAndEstimates) {
 }
 
 TEST(Progress, BarLineShowsFractionTimesAndFrame) {
-    EXPECT_EQ(barLine(0.5, 4, ""), "[##########          ]  50%  4.0 s, about 4 s left");
-    EXPECT_EQ(barLine(0.29, 0.3, "frame 1004 (12/100)"),
+    EXPECT_EQ(barLine(0.5, 4, secondsLeft(0.5, 4), ""), "[##########          ]  50%  4.0 s, about 4 s left");
+    EXPECT_EQ(barLine(0.29, 0.3, secondsLeft(0.29, 0.3), "frame 1004 (12/100)"),
               "[#####               ]  29%  0.3 s, estimating  frame 1004 (12/100)");
-    EXPECT_EQ(barLine(1.0, 75, ""), "[####################] 100%  1 min 15 s, about 1 s left");
+    EXPECT_EQ(barLine(1.0, 75, secondsLeft(1.0, 75), ""), "[####################] 100%  1 min 15 s, about 1 s left");
 }
 
 namespace {

@@ -6,6 +6,13 @@ using ::testing::HasSubstr;
 
 namespace {
 
+// LoadOptions with one --set.
+filmcomp::LoadOptions overriding(const std::string& text) {
+    filmcomp::LoadOptions options;
+    options.overrides = {filmcomp::parseOverride(text)};
+    return options;
+}
+
 const char* kHeader = "filmcomp: 1\nnodes:\n";
 
 std::string scene(const std::string& nodes) { return std::string(kHeader) + nodes; }
@@ -105,7 +112,7 @@ TEST(SceneLoader, BadSettings) {
 
 TEST(SceneLoader, OverrideReplacesParameter) {
     filmcomp::Scene s = filmcomp::parseScene(scene("  - {id: a, type: Checkerboard, square: 2}\n"), "test.yaml", "",
-                                             {{filmcomp::parseOverride("a.square=7")}});
+                                             overriding("a.square=7"));
     const filmcomp::Value* v = filmcomp::NodeParams(s.graph->entry(0).decl).find("square");
     ASSERT_NE(v, nullptr);
     EXPECT_EQ(v->asInt(), 7);
@@ -114,7 +121,7 @@ TEST(SceneLoader, OverrideReplacesParameter) {
 TEST(SceneLoader, OverrideReachesIntoMaps) {
     filmcomp::Scene s = filmcomp::parseScene(
         scene("  - {id: c, type: Checkerboard}\n  - {id: f, type: ToFilmSpace, in: c, curve: {gamma: 2.2}}\n"), "test.yaml",
-        "", {{filmcomp::parseOverride("f.curve.gamma=1.5")}});
+        "", overriding("f.curve.gamma=1.5"));
     const filmcomp::Value* curve = filmcomp::NodeParams(s.graph->entry(1).decl).find("curve");
     ASSERT_NE(curve, nullptr);
     EXPECT_EQ(curve->find("gamma")->asNumber(), 1.5);
@@ -125,14 +132,14 @@ TEST(SceneLoader, OverrideErrors) {
     EXPECT_THROW(filmcomp::parseOverride("nodot=3"), filmcomp::Error);
     try {
         filmcomp::parseScene(scene("  - {id: a, type: Checkerboard}\n"), "test.yaml", "",
-                             {{filmcomp::parseOverride("b.square=7")}});
+                             overriding("b.square=7"));
         FAIL();
     } catch (const filmcomp::Error& e) {
         EXPECT_THAT(e.what(), HasSubstr("no node 'b'"));
     }
     try {
         filmcomp::parseScene(scene("  - {id: a, type: Checkerboard}\n"), "test.yaml", "",
-                             {{filmcomp::parseOverride("a.square=huge")}});
+                             overriding("a.square=huge"));
         FAIL();
     } catch (const filmcomp::Error& e) {
         EXPECT_THAT(e.what(), HasSubstr("--set a.square=huge: node 'a': 'square': expected a whole number"));
@@ -155,7 +162,7 @@ TEST(SceneLoader, AliasBombIsRefusedBeforeItExpands) {
                 HasSubstr("expands to more than 1000000 values"));
     try {
         filmcomp::parseScene(scene("  - {id: a, type: Checkerboard}\n"), "test.yaml", "",
-                             {{filmcomp::parseOverride("a.size=" + aliasBomb())}});
+                             overriding("a.size=" + aliasBomb()));
         FAIL();
     } catch (const filmcomp::Error& e) {
         EXPECT_THAT(e.what(), ::testing::StartsWith("--set a.size:1:"));
@@ -211,7 +218,7 @@ TEST(SceneLoader, SettingsStayInRange) {
 TEST(SceneLoader, ErrorsFromSetNameTheArgument) {
     const std::string text = scene("  - {id: a, type: Checkerboard}\n  - {id: g, type: Grade, in: a}\n");
     try {
-        filmcomp::parseScene(text, "test.yaml", "", {{filmcomp::parseOverride("g.in=g")}});
+        filmcomp::parseScene(text, "test.yaml", "", overriding("g.in=g"));
         FAIL();
     } catch (const filmcomp::Error& e) {
         EXPECT_THAT(e.what(), ::testing::StartsWith("--set g.in=g: node 'g': cycle"));

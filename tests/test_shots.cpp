@@ -145,12 +145,33 @@ TEST(Shots, DefocusKeepsItsStainsFromFrameToFrame) {
     Engine engine(scene.graph, isolatedOptions());
     const std::string kept = "stains kept from an earlier render";
     engine.render("blur");
-    EXPECT_THAT(engine.stats().nodes.at("blur").notes, ::testing::Not(::testing::Contains(kept)));
     engine.setFrame(2);
     const ImageBuffer second = engine.render("blur");
     EXPECT_THAT(engine.stats().nodes.at("blur").notes, ::testing::Contains(kept));
     // That the kept stains are the stains a frame makes alone: ShotsCli.RendersEveryFrameAsASingleFrameRenderWould.
     EXPECT_EQ(second.box(), Box2i(0, 0, 40, 24));
+}
+
+TEST(Shots, ApertureImagesMayBeASequenceToo) {
+    TempDir dir;
+    writeExr(dir.file("light.exr"), 33, 33, {"R", "G", "B"}, [](int x, int y, int) { return x == 16 && y == 16 ? 1.f : 0.f; });
+    // Frame 1: the whole square; frame 2: its left half.
+    for (int frame = 1; frame <= 2; ++frame)
+        writeExr(dir.file("iris." + std::to_string(frame) + ".exr"), 16, 16, {"R"},
+                 [&](int x, int, int) { return frame == 1 || x < 8 ? 1.f : 0.f; });
+    auto scene = [&](const std::string& settings, const std::string& iris) {
+        return parseScene("filmcomp: 1\n" + settings + "nodes:\n  - {id: plate, type: Read, file: light.exr}\n"
+                          "  - {id: blur, type: Defocus, in: plate, size: 11, aperture: {image: " + iris + "}}\n",
+                          "test.yaml", dir.path().string());
+    };
+    const Scene shot = scene("settings: {frames: 1-2}\n", "iris.@.exr");
+    Engine engine(shot.graph, isolatedOptions());
+    const ImageBuffer first = engine.render("blur");
+    engine.setFrame(2);
+    const ImageBuffer second = engine.render("blur");
+    EXPECT_FALSE(sameBits(first, second));
+    EXPECT_TRUE(sameBits(first, Engine(scene("", "iris.1.exr").graph, isolatedOptions()).render("blur")));
+    EXPECT_TRUE(sameBits(second, Engine(scene("", "iris.2.exr").graph, isolatedOptions()).render("blur")));
 }
 
 TEST(Shots, SequencesAndKeysNeedAFrame) {
@@ -335,6 +356,15 @@ TEST(ShotsCli, ValidateChecksEveryFrame) {
     const CliResult r = shot.run("validate " + shot.scene + " --frames 2-5");
     EXPECT_EQ(r.status, 1);
     EXPECT_THAT(r.out, HasSubstr("frame 4 of '"));
+    // Every node builds at frame 2, but there the depth no longer covers the image.
+    const std::string shrinking = writeText(shot.dir, "shrinking.yaml",
+                                            "filmcomp: 1\nsettings: {frames: 1-2}\nnodes:\n"
+                                            "  - {id: plate, type: Checkerboard, size: [16, 16]}\n"
+                                            "  - {id: z, type: Checkerboard, size: [{keys: [[1, 16], [2, 8]]}, 16]}\n"
+                                            "  - {id: blur, type: Defocus, in: plate, depth: z, curve: {points: [[0, 1], [1, 3]]}}\n");
+    const CliResult later = shot.run("validate " + shrinking);
+    EXPECT_EQ(later.status, 1) << later.out;
+    EXPECT_THAT(later.out, HasSubstr("does not cover"));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // frames. Slurm's own commands (sbatch, squeue) do the work; they are run with argument vectors,
 // never through a shell, so no path or value is ever re-parsed.
 #include "engine/cli/farm.h"
+#include "engine/cli/shot_frames.h"
 
 #include <filmcomp/error.h>
 #include <filmcomp/frames.h>
@@ -169,7 +170,10 @@ Finished run(const std::vector<std::string>& argv, double timeout) {
     while (open > 0) {
         const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
         if (left.count() <= 0) break;
-        if (::poll(fds, 2, int(left.count())) < 0 && errno != EINTR) break;
+        if (::poll(fds, 2, int(left.count())) < 0) {
+            if (errno == EINTR) continue;  // revents are stale: poll again
+            break;
+        }
         for (int i = 0; i < 2; ++i) {
             if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
             char buffer[4096];
@@ -226,6 +230,7 @@ struct Task {
     std::string reason;  // why it is pending, or why it failed
     int exitStatus = -1;  // the wait status Slurm reports, -1 = unknown
     std::string log;
+    bool listed = false;  // squeue has shown it at least once
 };
 
 struct Job {
@@ -367,9 +372,12 @@ void printTasks(const Job& job) {
 // Polls until every task of `job` (as submitted: frames and logs known, no states yet) has ended,
 // reporting each change of state on stderr. Gives up (Error) only when Slurm stops answering,
 // never because a render is long.
+constexpr int kUnlistedGraceSeconds = 30;
+
 Job waitForJob(Job job) {
     const std::string& jobId = job.id;
-    auto lastAnswer = std::chrono::steady_clock::now();
+    const auto start = std::chrono::steady_clock::now();
+    auto lastAnswer = start;
     for (;;) {
         std::optional<Job> seen;
         try {
@@ -388,13 +396,19 @@ Job waitForJob(Job job) {
             if (seen)
                 for (const Task& s : seen->tasks)
                     if (s.index == t.index) listed = &s;
+            if (listed) t.listed = true;
             if (listed && (listed->state != t.state || listed->reason != t.reason)) {
                 t.state = listed->state;
                 t.reason = listed->reason;
                 t.exitStatus = listed->exitStatus;
                 std::cerr << "filmcomp: job " << jobId << " task " << t.index << " (frames " << t.frames
                           << "): " << stateText(t) << "\n";
-            } else if (!listed && !finished(t.state)) judgeByLog(t);
+            } else if (!listed && !finished(t.state) &&
+                       (t.listed || std::chrono::steady_clock::now() - start > std::chrono::seconds(kUnlistedGraceSeconds))) {
+                // Out of the queue once it had been in it; or never listed at all (a busy
+                // controller, a short MinJobAge), given time first.
+                judgeByLog(t);
+            }
             allEnded = allEnded && finished(t.state);
         }
         if (allEnded) return job;
@@ -496,8 +510,11 @@ int submit(SubmitOptions o) {
     } catch (const Error& e) {
         throw Error("--frames " + *o.frames + ": " + e.message());
     }
-    // Checked here, not by every task: a scene that cannot load fails once, before any job.
-    const std::vector<int> frames = loadScene(o.scene, o.load).settings.frames;
+    // Checked here, not by every task: a scene that cannot load, a frame a node refuses, a missing
+    // input frame or two frames (maybe of two tasks) writing one file fail once, before any job.
+    const Scene loaded = loadScene(o.scene, o.load);
+    shotOutputs(loaded);
+    const std::vector<int>& frames = loaded.settings.frames;
     if (frames.empty()) throw Error("farm submit " + o.scene + ": the scene is a still: give --frames or settings.frames");
     const std::string sbatch = slurmProgram("sbatch");
     namespace fs = std::filesystem;

@@ -6,6 +6,7 @@
 #include <filmcomp/output_file.h>
 #include <filmcomp/scene.h>
 
+#include "engine/cli/shot_frames.h"
 #include "engine/progress_display.h"
 
 #include <signal.h>
@@ -177,13 +178,6 @@ std::string nodesJson(const RenderStats& stats, const std::string& indent) {
     return os.str();
 }
 
-// One frame of a shot (none: a still), the graph it renders and the files it writes.
-struct FrameJob {
-    std::optional<int> frame;
-    std::shared_ptr<const Graph> graph;
-    std::vector<std::string> outputs;
-};
-
 struct FrameStats {
     std::optional<int> frame;
     RenderStats stats;
@@ -251,31 +245,6 @@ LoadOptions loadOptions(const Options& o) {
     return lo;
 }
 
-// Every frame's graph, built before any frame renders: keys a node refuses, a missing input frame
-// or two frames writing one file fail the shot before it starts.
-std::vector<FrameJob> frameJobs(const Scene& scene) {
-    std::vector<FrameJob> jobs;
-    if (scene.settings.frames.empty()) jobs.push_back({std::nullopt, scene.graph, {}});
-    for (int frame : scene.settings.frames) jobs.push_back({frame, scene.graph->atFrame(frame), {}});
-    std::map<std::string, int> writer;  // the frame writing each file, by its absolute path
-    for (FrameJob& job : jobs)
-        for (int n : job.graph->outputs())
-            for (const std::string& file : job.graph->entry(size_t(n)).node->filesWritten()) {
-                job.outputs.push_back(file);
-                if (!job.frame) continue;
-                std::error_code ec;
-                const std::string id = std::filesystem::weakly_canonical(std::filesystem::absolute(file), ec).string();
-                auto [it, added] = writer.emplace(id, *job.frame);
-                if (!added) {
-                    const Graph::Entry& e = job.graph->entry(size_t(n));
-                    throw Error("frames " + std::to_string(it->second) + " and " + std::to_string(*job.frame) +
-                                    " both write '" + file + "' (put a frame pattern such as #### in its name)",
-                                NodeParams(e.decl).where("file"), e.decl.id);
-                }
-            }
-    return jobs;
-}
-
 bool allExist(const std::vector<std::string>& files) {
     std::error_code ec;
     return !files.empty() && std::all_of(files.begin(), files.end(), [&](const std::string& f) {
@@ -306,14 +275,16 @@ void warnAboutCounts(const Engine& engine, const std::string& ofFrame, ShotProgr
     }
 }
 
-void printVerbose(const Engine& engine) {
+void printVerbose(const Engine& engine, ShotProgress& progress) {
     const Graph& g = engine.graph();
     for (size_t i = 0; i < g.size(); ++i) {
         const auto& e = g.entry(i);
         const NodeStats& s = engine.stats().nodes.at(e.decl.id);
-        std::cerr << e.decl.id << " (" << e.decl.type << "): " << s.tiles << " tiles, " << s.skippedTiles
-                  << " skipped, " << std::fixed << std::setprecision(3) << s.seconds << " s\n";
-        for (const std::string& note : s.notes) std::cerr << "  " << e.decl.type << ": " << note << "\n";
+        std::ostringstream line;
+        line << e.decl.id << " (" << e.decl.type << "): " << s.tiles << " tiles, " << s.skippedTiles << " skipped, "
+             << std::fixed << std::setprecision(3) << s.seconds << " s";
+        progress.message(line.str());
+        for (const std::string& note : s.notes) progress.message("  " + e.decl.type + ": " + note);
     }
 }
 
@@ -323,40 +294,39 @@ int render(const Options& o, const std::shared_ptr<const CancelToken>& cancel) {
     Scene scene = loadScene(o.scene, loadOptions(o));
     if (scene.graph->outputs().empty())
         throw Error("the scene has no output (Write) node to render", SourceLocation{o.scene, 0, 0});
-    const std::vector<FrameJob> jobs = frameJobs(scene);
-    if (!o.statsFile.empty())
-        for (const FrameJob& job : jobs)
-            checkStatsPath(job.frame ? frameFile(o.statsFile, *job.frame) : o.statsFile, *job.graph, o.scene);
+    const std::vector<FrameOutputs> shot = shotOutputs(scene, cancel.get(), [&](std::optional<int> frame, const Graph& g) {
+        if (!o.statsFile.empty()) checkStatsPath(frame ? frameFile(o.statsFile, *frame) : o.statsFile, g, o.scene);
+    });
     RenderOptions ro = renderOptions(o, scene);
-    ShotProgress progress(mode, jobs.size());
+    ShotProgress progress(mode, shot.size());
     ro.progress = [&progress](double f) { progress.update(f); };
     ro.cancel = cancel;
     // One engine for the shot: each frame renders the graph at that frame, and what does not
-    // depend on the frame (a still plate's tiles, the colour config) is not made again.
+    // depend on the frame (a still plate's tiles, the colour config, stains) is not made again.
     Engine engine(scene.graph, ro);
     std::vector<FrameStats> stats;
-    for (const FrameJob& job : jobs) {
+    for (const FrameOutputs& job : shot) {
         const std::optional<int> frame = job.frame;
-        if (o.skipExisting && allExist(job.outputs)) {
+        if (o.skipExisting && allExist(job.files)) {
             progress.skipFrame(frame, "its output exists");
             continue;
         }
-        if (job.frame) engine.setFrame(*job.frame);
+        if (frame) engine.setFrame(*frame);
         progress.startFrame(frame);
         try {
             engine.renderOutputs();
         } catch (...) {
-            stats.push_back({job.frame, engine.stats()});
+            stats.push_back({frame, engine.stats()});
             if (!o.statsFile.empty()) writeStats(o.statsFile, stats);
             throw;
         }
-        stats.push_back({job.frame, engine.stats()});
+        stats.push_back({frame, engine.stats()});
         if (!o.statsFile.empty()) writeStats(o.statsFile, stats);
         progress.finishFrame(frame);
-        warnAboutCounts(engine, job.frame ? " (frame " + std::to_string(*frame) + ")" : "", progress);
-        if (o.verbose) printVerbose(engine);
+        warnAboutCounts(engine, frame ? " (frame " + std::to_string(*frame) + ")" : "", progress);
+        if (o.verbose) printVerbose(engine, progress);
         if (!o.quiet)
-            for (const std::string& file : job.outputs) std::cout << "wrote " << file << std::endl;
+            for (const std::string& file : job.files) progress.output("wrote " + file);
     }
     return 0;
 }
@@ -455,10 +425,11 @@ int main(int argc, char** argv) {
             // frame, so missing files and channel mismatches are found without rendering.
             Scene scene = loadScene(o.scene, loadOptions(o));
             Engine engine(scene.graph, renderOptions(o, scene));
-            for (const FrameJob& job : frameJobs(scene)) {
+            for (const FrameOutputs& job : shotOutputs(scene)) {
                 if (job.frame) engine.setFrame(*job.frame);
-                for (size_t i = 0; i < job.graph->size(); ++i)
-                    if (!job.graph->entry(i).node->isOutput()) engine.info(job.graph->entry(i).decl.id);
+                const Graph& g = engine.graph();
+                for (size_t i = 0; i < g.size(); ++i)
+                    if (!g.entry(i).node->isOutput()) engine.info(g.entry(i).decl.id);
             }
             std::cout << o.scene << ": ok\n";
             return 0;

@@ -78,6 +78,7 @@ public:
     // Renders from now on are of `frame` of a shot: the graph at that frame (Graph::atFrame) and
     // settings.camera resolved there. What does not depend on the frame keeps its cached tiles.
     // The engine starts at the graph's own frame (RenderOptions::settings.frame, if given, wins).
+    // Not while a render of this Engine runs; a reference from graph() is of the frame before.
     void setFrame(int frame);
 
     // Pixels of one node over `region` (its whole data window when empty), into memory.

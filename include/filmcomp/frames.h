@@ -25,7 +25,7 @@ constexpr size_t kMaxFrames = 1'000'000;
 // twice, or more than kMaxFrames frames.
 std::vector<int> parseFrames(const std::string& list);
 
-// Whether a file name holds a frame number pattern:
+// Whether a file name holds a frame number pattern (in its name, not in its folders):
 //   "####", "@@@@"  one character per digit of padding (Nuke; one alone is unpadded)
 //   "%d", "%04d"    printf's
 //   "$F", "$F4"     Houdini's
@@ -35,9 +35,8 @@ bool hasFramePattern(const std::string& path);
 // "####"). A path without a pattern is returned unchanged.
 std::string frameFile(const std::string& path, int frame);
 
-// The frames of `pattern` whose files exist now, ascending. The pattern must be in the file's
-// name, not in its folder's (only that folder is listed); {} otherwise or when the folder is
-// missing.
+// The frames of `pattern` whose files exist now, ascending (its folder is listed); {} without a
+// pattern or when the folder is missing.
 std::vector<int> framesOnDisk(const std::string& pattern);
 
 }  // namespace filmcomp

@@ -34,7 +34,8 @@ public:
     // name a frame-numbered file are built again at `frame`, the others are shared (so are their
     // cached tiles). Throws like build() when a node refuses its values at that frame.
     std::shared_ptr<const Graph> atFrame(int frame) const;
-    // The frame the graph was built at; none for a still.
+    // The frame the graph was built at; none for a still. A graph that does not depend on the
+    // frame is every frame's: atFrame() gives it back as it is, with the frame it was built at.
     std::optional<int> frame() const { return frame_; }
     // Whether any node depends on the frame.
     bool animated() const;

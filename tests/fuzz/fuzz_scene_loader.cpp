@@ -151,7 +151,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     if (skipped(text)) return 0;
     try {
-        const Scene scene = parseScene(text, "fuzz.yaml", gFixtures.string(), LoadOptions{overrides});
+        LoadOptions options;
+        options.overrides = overrides;
+        const Scene scene = parseScene(text, "fuzz.yaml", gFixtures.string(), options);
         RenderOptions options;
         options.threads = 1;
         options.tileSize = 16;

@@ -5,8 +5,8 @@ rendered locally.
 
 A 6-frame sequence (in.####.exr, different pixels each frame) goes through Read -> film space ->
 Defocus -> Write out.####.exr. The farm renders it in 3 tasks of 2 frames; a resubmission after
-one output is deleted renders only that frame; a missing input frame fails its task, and
-`submit --wait` names that task's log. Needs root (slurmd) and Debian's Slurm packages
+one output is deleted renders only that frame; an input frame that cannot be read fails its task,
+and `submit --wait` names that task's log; a missing input frame fails `submit` itself. Needs root (slurmd) and Debian's Slurm packages
 (scripts/install_deps.sh); uses the CLI in $FILMCOMP_CLI (set by ctest), else build/bin/filmcomp.
 """
 
@@ -154,9 +154,11 @@ class FarmOnSlurm(unittest.TestCase):
             self.assertIn(said, logs[(f - 1) // 2])
 
     def test_3_failed_task_is_named_with_its_log(self):
-        os.remove(os.path.join(self.shot, "in.0005.exr"))
+        # A frame that is there when the shot is submitted but cannot be read when its task runs.
+        with open(os.path.join(self.shot, "in.0005.exr"), "wb") as f:
+            f.write(b"not an EXR")
         os.remove(self.output(5))
-        run, job, logs = self.submit("--missing-frames", "error")
+        run, job, logs = self.submit()
         self.assertEqual(run.returncode, 1, run.stdout + run.stderr)
         log = os.path.join(self.shot, "filmcomp-farm", "filmcomp-shot_%s_2.log" % job)
         errors = [line for line in run.stderr.splitlines() if line.startswith("filmcomp: error:")]
@@ -181,6 +183,27 @@ class FarmWithoutSlurm(unittest.TestCase):
             self.assertIn("apt-get install slurm-client", run.stderr)
             self.assertEqual(len(run.stderr.strip().splitlines()), 1, run.stderr)
             self.assertEqual(sorted(os.listdir(folder)), ["shot.yaml"], "nothing is written")
+
+    def test_submit_checks_every_frame_before_submitting(self):
+        with tempfile.TemporaryDirectory(prefix="test_farm-") as folder:
+            write_plate(os.path.join(folder, "in.0001.exr"), 1)
+            scene = os.path.join(folder, "shot.yaml")
+            with open(scene, "w") as f:
+                f.write(SCENE)
+            run = subprocess.run([CLI, "farm", "submit", scene, "--frames", "1-2", "--chunk", "1"],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=60)
+            self.assertEqual(run.returncode, 1, run.stderr)
+            self.assertIn("frame 2 of '%s' is missing" % os.path.join(folder, "in.####.exr"), run.stderr)
+            self.assertEqual(len(run.stderr.strip().splitlines()), 1, run.stderr)
+            self.assertEqual(sorted(os.listdir(folder)), ["in.0001.exr", "shot.yaml"], "nothing is submitted")
+            # Two frames, each of its own task, writing one file.
+            write_plate(os.path.join(folder, "in.0002.exr"), 2)
+            run = subprocess.run([CLI, "farm", "submit", scene, "--frames", "1-2", "--chunk", "1",
+                                  "--set", "out.file=same.exr"],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=60)
+            self.assertEqual(run.returncode, 1, run.stderr)
+            self.assertIn("frames 1 and 2 both write", run.stderr)
+            self.assertNotIn("filmcomp-farm", os.listdir(folder), "nothing is submitted")
 
 
 if __name__ == "__main__":

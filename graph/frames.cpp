@@ -171,6 +171,13 @@ std::vector<int> parseFrames(const std::string& list) {
     return frames;
 }
 
+MissingFrames parseMissingFrames(const std::string& text) {
+    if (text == "error") return MissingFrames::Error;
+    if (text == "black") return MissingFrames::Black;
+    if (text == "hold") return MissingFrames::Hold;
+    throw Error("expected error, black or hold, got '" + text + "'");
+}
+
 bool hasFramePattern(const std::string& path) { return !framePatterns(path).empty(); }
 
 std::string frameFile(const std::string& path, int frame) {

@@ -392,13 +392,6 @@ std::pair<std::string, std::string> parseVariable(const std::string& text) {
     return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
-MissingFrames parseMissingFrames(const std::string& text) {
-    if (text == "error") return MissingFrames::Error;
-    if (text == "black") return MissingFrames::Black;
-    if (text == "hold") return MissingFrames::Hold;
-    throw Error("expected error, black or hold, got '" + text + "'");
-}
-
 Scene parseScene(const std::string& yamlText, const std::string& displayName, const std::string& baseDir,
                  const LoadOptions& options) {
     const Value root = expandVariables(parseYaml(yamlText, displayName), options.variables);

@@ -88,9 +88,6 @@ constexpr const char* kTaskEndMarker = " ended with exit status ";
 constexpr double kSlurmCommandSeconds = 30;  // one sbatch or squeue call
 constexpr double kSlurmSilenceSeconds = 120;  // --wait gives up after Slurm is silent this long
 
-struct UsageError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
 
 // ---------------------------------------------------------------------------------------------
 // Running Slurm's commands
@@ -421,8 +418,7 @@ Job waitForJob(Job job) {
 
 struct SubmitOptions {
     std::string scene, partition, logDir;
-    std::optional<std::string> frames;  // else the scene's settings.frames
-    LoadOptions load;  // what the tasks' options do to the scene, to check it before submitting
+    LoadOptions load;  // what the tasks' options do to the scene (frames: else settings.frames)
     size_t chunk = 10;
     int maxParallel = 0;  // 0 = no limit
     bool wait = false;
@@ -448,8 +444,15 @@ SubmitOptions parseSubmit(int argc, char** argv) {
             return argv[++i];
         };
         auto passOn = [&](const std::string& value) { o.renderArgs.insert(o.renderArgs.end(), {a, value}); };
-        if (a == "--frames") o.frames = next();
-        else if (a == "--chunk") o.chunk = size_t(parseWhole(a, next(), 1, long(kMaxFrames)));
+        // Read as render reads them, so a task never fails on what submit could see; each task
+        // gets its own --frames.
+        const auto sceneValue = [&] {
+            const std::string value = next();
+            if (a != "--frames") passOn(value);
+            return value;
+        };
+        if (readSceneOption(a, sceneValue, o.load)) continue;
+        if (a == "--chunk") o.chunk = size_t(parseWhole(a, next(), 1, long(kMaxFrames)));
         else if (a == "--max-parallel") o.maxParallel = int(parseWhole(a, next(), 1, 100000));
         else if (a == "--partition") {
             o.partition = next();
@@ -457,18 +460,7 @@ SubmitOptions parseSubmit(int argc, char** argv) {
         }
         else if (a == "--log-dir") o.logDir = next();
         else if (a == "--wait") o.wait = true;
-        else if (a == "--set" || a == "--var" || a == "--missing-frames") {
-            // Checked as render checks them, so a task never fails on what submit could see.
-            const std::string value = next();
-            try {
-                if (a == "--set") o.load.overrides.push_back(parseOverride(value));
-                else if (a == "--var") o.load.variables.insert_or_assign(parseVariable(value).first, parseVariable(value).second);
-                else o.load.missingFrames = parseMissingFrames(value);
-            } catch (const Error& e) {
-                throw UsageError(a == "--missing-frames" ? a + " " + value + ": " + e.message() : e.what());
-            }
-            passOn(value);
-        } else if (a == "--threads") passOn(std::to_string(parseWhole(a, next(), 0, 1024)));
+        else if (a == "--threads") passOn(std::to_string(parseWhole(a, next(), 0, 1024)));
         else if (a == "--tile-size") passOn(std::to_string(parseWhole(a, next(), 8, 4096)));
         else if (!a.empty() && a[0] == '-') throw UsageError("farm submit: unknown option '" + a + "'");
         else if (o.scene.empty()) o.scene = a;
@@ -504,12 +496,7 @@ std::string selfPath() {
     return self.string();
 }
 
-int submit(SubmitOptions o) {
-    try {
-        if (o.frames) o.load.frames = parseFrames(*o.frames);
-    } catch (const Error& e) {
-        throw Error("--frames " + *o.frames + ": " + e.message());
-    }
+int submit(const SubmitOptions& o) {
     // Checked here, not by every task: a scene that cannot load, a frame a node refuses, a missing
     // input frame or two frames (maybe of two tasks) writing one file fail once, before any job.
     const Scene loaded = loadScene(o.scene, o.load);
@@ -608,7 +595,7 @@ int farmCommand(int argc, char** argv) {
         std::cerr << "filmcomp: " << e.what() << "\n\nusage:" << kFarmUsage;
         return kExitUsage;
     } catch (const std::exception& e) {
-        std::cerr << "filmcomp: error: " << e.what() << "\n";
+        std::cerr << "filmcomp: error: " << oneLine(e.what()) << "\n";
         return kExitError;
     }
 }

@@ -65,33 +65,11 @@ render options:
 exit status: 0 success, 1 scene or render error, 2 command-line misuse
 )";
 
-// Error messages are one line of plain text whatever they quote (a scene's bytes, a library's
-// message): line breaks and other control characters are shown escaped.
-std::string oneLine(const std::string& text) {
-    std::string out;
-    for (char c : text) {
-        const auto u = static_cast<unsigned char>(c);
-        if (c == '\n') out += "\\n";
-        else if (u < 0x20 || u == 0x7f) {
-            char hex[8];
-            std::snprintf(hex, sizeof hex, "\\x%02x", u);
-            out += hex;
-        } else out += c;
-    }
-    return out;
-}
-
-struct UsageError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
-
 struct Options {
-    std::string command, scene, statsFile, missingFrames, progress;
-    std::optional<std::string> frames;  // given, even empty
+    std::string command, scene, statsFile, progress;
     int threads = -1, tileSize = -1;
     bool quiet = false, verbose = false, timestamp = false, skipExisting = false;
-    std::vector<ParamOverride> overrides;
-    std::map<std::string, std::string> variables;
+    LoadOptions load;  // --set, --var, --frames, --missing-frames
 };
 
 int parseCount(const std::string& flag, const char* text, int lo, int hi) {
@@ -113,24 +91,10 @@ Options parseArgs(int argc, char** argv) {
             if (i + 1 >= argc) throw UsageError(a + " needs a value");
             return argv[++i];
         };
+        if (readSceneOption(a, next, o.load)) continue;
         if (a == "--threads") o.threads = parseCount(a, next(), 0, 1024);
         else if (a == "--tile-size") o.tileSize = parseCount(a, next(), 8, 4096);
         else if (a == "--stats") o.statsFile = next();
-        else if (a == "--set") {
-            try {
-                o.overrides.push_back(parseOverride(next()));
-            } catch (const Error& e) {
-                throw UsageError(e.what());
-            }
-        } else if (a == "--var") {
-            try {
-                auto [name, value] = parseVariable(next());
-                o.variables.insert_or_assign(name, value);
-            } catch (const Error& e) {
-                throw UsageError(e.what());
-            }
-        } else if (a == "--frames") o.frames = next();
-        else if (a == "--missing-frames") o.missingFrames = next();
         else if (a == "--progress") o.progress = next();
         else if (a == "--skip-existing") o.skipExisting = true;
         else if (a == "--quiet" || a == "-q") o.quiet = true;
@@ -227,24 +191,6 @@ void checkStatsPath(const std::string& path, const Graph& g, const std::string& 
     }
 }
 
-LoadOptions loadOptions(const Options& o) {
-    LoadOptions lo;
-    lo.overrides = o.overrides;
-    lo.variables = o.variables;
-    // Errors in these are the scene's input, not misuse of the program: exit 1 like a bad scene.
-    try {
-        if (o.frames) lo.frames = parseFrames(*o.frames);
-    } catch (const Error& e) {
-        throw Error("--frames " + *o.frames + ": " + e.message());
-    }
-    try {
-        if (!o.missingFrames.empty()) lo.missingFrames = parseMissingFrames(o.missingFrames);
-    } catch (const Error& e) {
-        throw Error("--missing-frames " + o.missingFrames + ": " + e.message());
-    }
-    return lo;
-}
-
 bool allExist(const std::vector<std::string>& files) {
     std::error_code ec;
     return !files.empty() && std::all_of(files.begin(), files.end(), [&](const std::string& f) {
@@ -291,7 +237,7 @@ void printVerbose(const Engine& engine, ShotProgress& progress) {
 int render(const Options& o, const std::shared_ptr<const CancelToken>& cancel) {
     const ProgressMode mode = o.progress.empty() ? filmcomp::cli::defaultProgressMode(o.quiet, isatty(STDERR_FILENO))
                                                  : filmcomp::cli::parseProgressMode(o.progress);
-    Scene scene = loadScene(o.scene, loadOptions(o));
+    Scene scene = loadScene(o.scene, o.load);
     if (scene.graph->outputs().empty())
         throw Error("the scene has no output (Write) node to render", SourceLocation{o.scene, 0, 0});
     const std::vector<FrameOutputs> shot = shotOutputs(scene, cancel.get(), [&](std::optional<int> frame, const Graph& g) {
@@ -332,7 +278,7 @@ int render(const Options& o, const std::shared_ptr<const CancelToken>& cancel) {
 }
 
 int graphviz(const Options& o) {
-    Scene scene = loadScene(o.scene, loadOptions(o));
+    Scene scene = loadScene(o.scene, o.load);
     const Graph& g = *scene.graph;
     std::cout << "digraph filmcomp {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n";
     for (size_t i = 0; i < g.size(); ++i) {
@@ -411,6 +357,9 @@ int main(int argc, char** argv) {
     } catch (const UsageError& e) {
         std::cerr << "filmcomp: " << e.what() << "\n\n" << kUsage;
         return kExitUsage;
+    } catch (const Error& e) {
+        std::cerr << "filmcomp: error: " << oneLine(e.what()) << "\n";  // e.g. --frames 10-1
+        return kExitError;
     }
     try {
         if (o.command == "render") {
@@ -423,7 +372,7 @@ int main(int argc, char** argv) {
         if (o.command == "validate") {
             // Beyond parsing: every frame's graph, and every node's image description at each
             // frame, so missing files and channel mismatches are found without rendering.
-            Scene scene = loadScene(o.scene, loadOptions(o));
+            Scene scene = loadScene(o.scene, o.load);
             Engine engine(scene.graph, renderOptions(o, scene));
             for (const FrameOutputs& job : shotOutputs(scene)) {
                 if (job.frame) engine.setFrame(*job.frame);

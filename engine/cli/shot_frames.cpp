@@ -1,9 +1,41 @@
 #include "engine/cli/shot_frames.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <map>
 
 namespace filmcomp {
+
+std::string oneLine(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '\n') out += "\\n";
+        else if (u < 0x20 || u == 0x7f) {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", u);
+            out += hex;
+        } else out += c;
+    }
+    return out;
+}
+
+bool readSceneOption(const std::string& flag, const std::function<std::string()>& value, LoadOptions& options) {
+    if (flag != "--set" && flag != "--var" && flag != "--frames" && flag != "--missing-frames") return false;
+    const std::string text = value();
+    try {
+        if (flag == "--set") options.overrides.push_back(parseOverride(text));
+        else if (flag == "--var") {
+            auto [name, given] = parseVariable(text);
+            options.variables.insert_or_assign(name, given);
+        } else if (flag == "--frames") options.frames = parseFrames(text);
+        else options.missingFrames = parseMissingFrames(text);
+    } catch (const Error& e) {
+        if (flag == "--set" || flag == "--var") throw UsageError(e.what());
+        throw Error(flag + " " + text + ": " + e.message());
+    }
+    return true;
+}
 
 std::vector<FrameOutputs> shotOutputs(const Scene& scene, const CancelToken* cancel,
                                       const std::function<void(std::optional<int>, const Graph&)>& check) {

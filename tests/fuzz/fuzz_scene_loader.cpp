@@ -151,9 +151,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     if (skipped(text)) return 0;
     try {
-        LoadOptions options;
-        options.overrides = overrides;
-        const Scene scene = parseScene(text, "fuzz.yaml", gFixtures.string(), options);
+        LoadOptions load;
+        load.overrides = overrides;
+        const Scene scene = parseScene(text, "fuzz.yaml", gFixtures.string(), load);
         RenderOptions options;
         options.threads = 1;
         options.tileSize = 16;

@@ -114,7 +114,8 @@ nodes:
 TEST(Shots, KeyedWholeNumbersTakeTheNearestWholeNumber) {
     const Scene scene = sceneFromText("filmcomp: 1\nsettings: {frames: 1-3}\nnodes:\n"
                                       "  - {id: c, type: Checkerboard, square: {keys: [[1, 2], [3, 3]]}}\n");
-    const Value* square = NodeParams(entryOf(*scene.graph->atFrame(2), "c").decl).find("square");
+    const auto at2 = scene.graph->atFrame(2);
+    const Value* square = NodeParams(entryOf(*at2, "c").decl).find("square");
     ASSERT_TRUE(square);
     EXPECT_EQ(square->asNumber(), 3) << "2.5 rounds away from zero";
 }
@@ -213,7 +214,7 @@ TEST(Shots, ReadsTheFrameOfASequenceAndStandsInForMissingOnes) {
     EXPECT_EQ(firstValue(at(MissingFrames::Hold, 0)), 100.f) << "before the first frame: the first";
     const ImageBuffer black = at(MissingFrames::Black, 3);
     EXPECT_EQ(black.box(), Box2i(0, 0, 40, 24));
-    for (size_t i = 0; i < black.box().area() * 3; ++i) ASSERT_EQ(black.data()[i], 0.f);
+    for (int64_t i = 0; i < black.box().area() * 3; ++i) ASSERT_EQ(black.data()[i], 0.f);
 }
 
 TEST(Shots, VariablesExpandFromTheCommandLineThenTheEnvironment) {

@@ -82,18 +82,6 @@ SourceLocation edgeLocation(const Graph::Entry& consumer, int source) {
     return consumer.decl.where;
 }
 
-// What a path names, for telling whether two paths are one file: device and inode when it exists
-// (so symlinks, "..", and hard links agree), else its absolute path with symlinks resolved as far
-// as it exists.
-std::string fileIdentity(const std::string& path) {
-    struct stat st {};
-    if (::stat(path.c_str(), &st) == 0) return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
-    std::error_code ec;
-    const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
-    const std::filesystem::path canonical = std::filesystem::weakly_canonical(absolute, ec);
-    return "path " + (ec ? absolute.lexically_normal() : canonical).string();
-}
-
 // Refuses outputs that would collide: two nodes writing one file (the later would silently
 // replace the earlier), or a node writing a file the graph reads (replaced while being read).
 void checkFiles(const std::vector<Graph::Entry>& entries) {
@@ -115,6 +103,15 @@ void checkFiles(const std::vector<Graph::Entry>& entries) {
 }
 
 }  // namespace
+
+std::string fileIdentity(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0) return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+    std::error_code ec;
+    const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(absolute, ec);
+    return "path " + (ec ? absolute.lexically_normal() : canonical).string();
+}
 
 bool sameFile(const std::string& a, const std::string& b) { return fileIdentity(a) == fileIdentity(b); }
 

@@ -14,6 +14,7 @@
 using namespace filmcomp;
 using filmcomp::testing::CliResult;
 using filmcomp::testing::isolatedOptions;
+using filmcomp::testing::loadError;
 using filmcomp::testing::runCli;
 using filmcomp::testing::sameBits;
 using filmcomp::testing::sceneFromText;
@@ -23,19 +24,10 @@ using ::testing::HasSubstr;
 
 namespace {
 
-std::string loadErrorOf(const std::string& yaml, const LoadOptions& options = {}) {
-    try {
-        parseScene(yaml, "test.yaml", "", options);
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
-}
-
+// A text file `name` in `dir`; its path.
 std::string writeText(const TempDir& dir, const std::string& name, const std::string& text) {
-    const std::string path = dir.file(name);
-    std::ofstream(path) << text;
-    return path;
+    filmcomp::testing::writeBytes(dir.file(name), text);
+    return dir.file(name);
 }
 
 // Frame `frame` of a small sequence: its pixels say which frame it is.
@@ -176,14 +168,14 @@ TEST(Shots, ApertureImagesMayBeASequenceToo) {
 }
 
 TEST(Shots, SequencesAndKeysNeedAFrame) {
-    EXPECT_THAT(loadErrorOf("filmcomp: 1\nnodes:\n  - {id: r, type: Read, file: plate.####.exr}\n"),
+    EXPECT_THAT(loadError("filmcomp: 1\nnodes:\n  - {id: r, type: Read, file: plate.####.exr}\n"),
                 HasSubstr("test.yaml:3:31: node 'r': 'file': 'plate.####.exr' names a frame sequence"));
-    EXPECT_THAT(loadErrorOf("filmcomp: 1\nnodes:\n  - {id: c, type: Checkerboard, square: {keys: [[1, 2], [2, 4]]}}\n"),
+    EXPECT_THAT(loadError("filmcomp: 1\nnodes:\n  - {id: c, type: Checkerboard, square: {keys: [[1, 2], [2, 4]]}}\n"),
                 HasSubstr("'square' is keyframed"));
-    EXPECT_THAT(loadErrorOf("filmcomp: 1\nsettings: {frames: 1-2}\nnodes:\n"
+    EXPECT_THAT(loadError("filmcomp: 1\nsettings: {frames: 1-2}\nnodes:\n"
                             "  - {id: c, type: Grade, in: c, gain: {keys: [[2, 0], [1, 1]]}}\n"),
                 HasSubstr("test.yaml:4:"));
-    EXPECT_THAT(loadErrorOf("filmcomp: 1\nsettings: {frames: 10-1}\nnodes: []\n"), HasSubstr("test.yaml:2:20: 'frames': frame list '10-1'"));
+    EXPECT_THAT(loadError("filmcomp: 1\nsettings: {frames: 10-1}\nnodes: []\n"), HasSubstr("test.yaml:2:20: 'frames': frame list '10-1'"));
 }
 
 TEST(Shots, ReadsTheFrameOfASequenceAndStandsInForMissingOnes) {
@@ -231,9 +223,9 @@ TEST(Shots, VariablesExpandFromTheCommandLineThenTheEnvironment) {
     EXPECT_EQ(entryOf(*parseScene(yaml, "test.yaml", "/shots", options).graph, "out").node->filesWritten(),
               std::vector<std::string>{"/shots/given/${X}.exr"});
     ::unsetenv("FILMCOMP_TEST_SHOT");
-    EXPECT_THAT(loadErrorOf(yaml, options), ::testing::IsEmpty());
+    EXPECT_THAT(loadError(yaml, options), ::testing::IsEmpty());
     options.variables.erase("FILMCOMP_TEST_SHOT");
-    EXPECT_THAT(loadErrorOf(yaml, options), HasSubstr("test.yaml:8:41: undefined variable ${FILMCOMP_TEST_SHOT}"));
+    EXPECT_THAT(loadError(yaml, options), HasSubstr("test.yaml:8:41: undefined variable ${FILMCOMP_TEST_SHOT}"));
 }
 
 TEST(Shots, SetPathsAreRelativeToTheCurrentFolder) {

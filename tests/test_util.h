@@ -41,9 +41,9 @@ inline bool sameBits(const ImageBuffer& a, const ImageBuffer& b) {
 }
 
 // The error message a scene produces, or "" when it loads.
-inline std::string loadError(const std::string& yaml) {
+inline std::string loadError(const std::string& yaml, const LoadOptions& options = {}) {
     try {
-        sceneFromText(yaml);
+        parseScene(yaml, "test.yaml", "", options);
     } catch (const Error& e) {
         return e.what();
     }

@@ -1,7 +1,6 @@
 #include "engine/cli/shot_frames.h"
 
 #include <cstdio>
-#include <filesystem>
 #include <map>
 
 namespace filmcomp {
@@ -42,7 +41,7 @@ std::vector<FrameOutputs> shotOutputs(const Scene& scene, const CancelToken* can
     std::vector<std::optional<int>> frames(scene.settings.frames.begin(), scene.settings.frames.end());
     if (frames.empty()) frames.push_back(std::nullopt);
     std::vector<FrameOutputs> shot;
-    std::map<std::string, int> writer;  // the frame writing each file, by its absolute path
+    std::map<std::string, int> writer;  // the frame writing each file, by fileIdentity()
     for (const std::optional<int>& frame : frames) {
         if (cancel && cancel->cancelled()) throw Cancelled();
         const std::shared_ptr<const Graph> graph = frame ? scene.graph->atFrame(*frame) : scene.graph;
@@ -52,9 +51,7 @@ std::vector<FrameOutputs> shotOutputs(const Scene& scene, const CancelToken* can
             for (const std::string& file : graph->entry(size_t(n)).node->filesWritten()) {
                 outputs.files.push_back(file);
                 if (!frame) continue;
-                std::error_code ec;
-                const std::string id = std::filesystem::weakly_canonical(std::filesystem::absolute(file), ec).string();
-                auto [it, added] = writer.emplace(id, *frame);
+                auto [it, added] = writer.emplace(fileIdentity(file), *frame);
                 if (!added) {
                     const Graph::Entry& e = graph->entry(size_t(n));
                     throw Error("frames " + std::to_string(it->second) + " and " + std::to_string(*frame) +

@@ -70,6 +70,10 @@ private:
 
 // Whether two paths name one file, existing or not (through symlinks, "..", hard links).
 bool sameFile(const std::string& a, const std::string& b);
+// What a path names, for telling whether two paths are one file: device and inode when it
+// exists (so symlinks, "..", and hard links agree), else its absolute path with symlinks resolved
+// as far as it exists.
+std::string fileIdentity(const std::string& path);
 
 // A file's contents as found now: path, device and inode, size, modification and change times
 // (a tool renaming a new file over it, or rewriting it in place, gives another version).

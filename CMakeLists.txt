@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(filmcomp VERSION 0.1 LANGUAGES CXX)
+project(filmcomp VERSION 1.0.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -44,7 +44,8 @@ file(GLOB_RECURSE FILMCOMP_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/graph/*.cpp ${CMAKE_SOURCE_DIR}/engine/*.cpp ${CMAKE_SOURCE_DIR}/nodes/*.cpp)
 list(FILTER FILMCOMP_SOURCES EXCLUDE REGEX "/engine/cli/|/nodes/kernels/")
 add_library(filmcomp STATIC ${FILMCOMP_SOURCES})
-target_include_directories(filmcomp PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR})
+configure_file(${CMAKE_SOURCE_DIR}/include/filmcomp/version.h.in ${CMAKE_BINARY_DIR}/include/filmcomp/version.h @ONLY)
+target_include_directories(filmcomp PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(filmcomp PUBLIC filmcomp_kernels TBB::tbb PRIVATE PkgConfig::OIIO PkgConfig::OCIO yaml-cpp)
 target_link_libraries(filmcomp PRIVATE ${CMAKE_DL_LIBS})
 # The shipped OCIO config is found at run time beside the program (../share/filmcomp/ocio), so a

@@ -335,6 +335,38 @@ std::shared_ptr<const Graph> Graph::atFrame(int frame) const {
     return graph;
 }
 
+std::shared_ptr<const Graph> Graph::rebuiltWith(const std::string& id,
+                                               const std::function<void(NodeDecl&)>& change) const {
+    const int index = find(id);
+    if (index < 0) throw Error("no node '" + id + "' in the graph");
+    std::vector<NodeDecl> decls = declared_;
+    change(decls[size_t(index)]);
+    std::shared_ptr<const Graph> graph = build(std::move(decls), *registry_);
+    return frame_ ? graph->atFrame(*frame_) : graph;
+}
+
+std::shared_ptr<const Graph> Graph::withParams(const std::string& id, const Value::Map& params) const {
+    return rebuiltWith(id, [&](NodeDecl& decl) {
+        for (const auto& [key, value] : params) {
+            auto given = std::find_if(decl.params.begin(), decl.params.end(),
+                                      [&](const auto& param) { return param.first == key; });
+            if (given == decl.params.end())
+                decl.params.emplace_back(key, value);
+            else
+                given->second = value;
+        }
+    });
+}
+
+std::shared_ptr<const Graph> Graph::withImage(const std::string& id, MemoryImage image) const {
+    auto pixels = std::make_shared<const MemoryImage>(std::move(image));
+    return rebuiltWith(id, [&](NodeDecl& decl) {
+        decl.type = "InMemory";
+        decl.params.clear();
+        decl.image = pixels;
+    });
+}
+
 // A missing file gets a marker: reading it fails with the real error.
 std::string fileVersion(const std::string& path) {
     struct stat st {};
@@ -374,6 +406,15 @@ GraphBuilder& GraphBuilder::add(std::string id, std::string type, Value::Map par
     decl.id = std::move(id);
     decl.type = std::move(type);
     decl.params = std::move(params);
+    decls_.push_back(std::move(decl));
+    return *this;
+}
+
+GraphBuilder& GraphBuilder::addImage(std::string id, MemoryImage image) {
+    NodeDecl decl;
+    decl.id = std::move(id);
+    decl.type = "InMemory";
+    decl.image = std::make_shared<const MemoryImage>(std::move(image));
     decls_.push_back(std::move(decl));
     return *this;
 }

@@ -8,6 +8,7 @@
 #include "nodes/flare.h"
 #include "nodes/from_film_space.h"
 #include "nodes/grade.h"
+#include "nodes/in_memory.h"
 #include "nodes/merge.h"
 #include "nodes/motion_blur.h"
 #include "nodes/ocio_display.h"
@@ -25,6 +26,7 @@ NodeRegistry& NodeRegistry::builtin() {
         NodeRegistry r;
         r.add(nodes::readNodeType());
         r.add(nodes::writeNodeType());
+        r.add(nodes::inMemoryNodeType());
         r.add(nodes::colorSpaceNodeType());
         r.add(nodes::ocioDisplayNodeType());
         r.add(nodes::constantNodeType());

@@ -4,6 +4,7 @@
 #include <filmcomp/node.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,6 +41,16 @@ public:
     // Whether any node depends on the frame.
     bool animated() const;
 
+    // The declarations the graph was built from (keyframed values unresolved), to build a changed
+    // graph from: Graph::build(changed declarations).
+    const std::vector<NodeDecl>& declarations() const { return declared_; }
+    // The same graph, at the same frame, with node `id`'s parameters `params` set (others kept),
+    // or with node `id` replaced by an InMemory node holding `image` (a Read of a scene fed from
+    // memory, say). Throws Error naming `id` when there is no such node, and like build() when
+    // the node refuses the values. Unchanged nodes keep their cached tiles (same hashes).
+    std::shared_ptr<const Graph> withParams(const std::string& id, const Value::Map& params) const;
+    std::shared_ptr<const Graph> withImage(const std::string& id, MemoryImage image) const;
+
     size_t size() const { return entries_.size(); }
     const Entry& entry(size_t index) const { return entries_[index]; }
     int find(const std::string& id) const;  // -1 when absent
@@ -57,6 +68,8 @@ private:
     Graph() = default;
     void makeNode(size_t index, std::optional<int> frame);
     void finish();  // checks the files and hashes the entries, once their nodes are made
+    // Rebuilt from declarations changed by `change` at node `id`, at this graph's frame.
+    std::shared_ptr<const Graph> rebuiltWith(const std::string& id, const std::function<void(NodeDecl&)>& change) const;
 
     const NodeRegistry* registry_ = nullptr;
     std::optional<int> frame_;
@@ -87,6 +100,8 @@ std::string fileVersion(const std::string& path);
 class GraphBuilder {
 public:
     GraphBuilder& add(std::string id, std::string type, Value::Map params = {});
+    // An InMemory source node holding `image`.
+    GraphBuilder& addImage(std::string id, MemoryImage image);
     std::shared_ptr<const Graph> build(const NodeRegistry& registry = NodeRegistry::builtin()) const;
 
 private:

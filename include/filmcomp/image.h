@@ -3,6 +3,7 @@
 #include <filmcomp/box.h>
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,19 @@ private:
     Box2i box_;
     int channels_ = 0;
     std::vector<float> pixels_;
+};
+
+// An image the embedding program holds in memory and hands to a graph as a source (an InMemory
+// node: GraphBuilder::addImage, Graph::withImage), instead of a file. The pixels cover
+// pixels.box(), which is the data window; `info.format` is the display window (the data window
+// when left empty). Values go in as they are, NaN and Inf included: the ops that do numeric work
+// replace them, as they do for a file's.
+struct MemoryImage {
+    ImageBuffer pixels;
+    std::vector<std::string> channels;  // one name per channel of `pixels`, e.g. R, G, B, Z
+    Box2i format;
+    // Facts the image carries, e.g. {"oiio:ColorSpace", "ACEScg"}; none = scene_linear.
+    std::map<std::string, std::string> metadata;
 };
 
 }  // namespace filmcomp

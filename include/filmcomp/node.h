@@ -64,6 +64,9 @@ struct NodeDecl {
     std::optional<int> frame;
     // What a Read of a frame-numbered file does when the frame's file is missing.
     MissingFrames missingFrames = MissingFrames::Error;
+    // The pixels of an InMemory node, handed in by the embedding program (no scene file can
+    // say them). Shared, never changed: graphs rebuilt from this declaration share the pixels.
+    std::shared_ptr<const MemoryImage> image;
 };
 
 // A declaration read against its node type's parameters. The typed getters return the value

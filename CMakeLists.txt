@@ -10,6 +10,8 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# The static libraries also go into the Python module and into consumers' shared libraries.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(FILMCOMP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FILMCOMP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   python3-numpy python3-matplotlib python3-openimageio
   slurmctld slurmd slurm-client munge  # `filmcomp farm` and its test (scripts/slurm_local.sh)
+  pybind11-dev python3-pybind11 python3-dev  # the Python module
 )
 [[ "${1:-}" == "--sanitize" ]] && packages+=(clang libclang-rt-14-dev)
 [[ "${1:-}" == "--fuzz" ]] && packages+=(clang libclang-rt-14-dev)

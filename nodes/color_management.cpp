@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <sstream>
 
 namespace filmcomp::nodes {
 namespace {
@@ -26,7 +27,8 @@ std::map<const OCIO::Config*, std::string>& configFiles() {
 std::string configLabel(const OCIO::Config& config) {
     std::lock_guard<std::mutex> lock(labelsMutex);
     const auto it = configFiles().find(&config);
-    return it == configFiles().end() ? "the OpenColorIO config" : "the OpenColorIO config '" + it->second + "'";
+    if (it == configFiles().end()) return "the OpenColorIO config";
+    return it->second.empty() ? "filmcomp's built-in OpenColorIO config" : "the OpenColorIO config '" + it->second + "'";
 }
 
 fs::path programDirectory() {
@@ -147,9 +149,11 @@ const Gamut& ap0() { return publishedGamuts()[3]; }
 
 std::vector<std::string> shippedConfigCandidates() {
     std::vector<std::string> candidates;
-    for (const fs::path& dir : {programDirectory(), moduleDirectory()}) {
-        if (dir.empty()) continue;
-        const std::string candidate = (dir / ".." / "share" / "filmcomp" / "ocio" / "config.ocio").lexically_normal().string();
+    const fs::path config = fs::path("share") / "filmcomp" / "ocio" / "config.ocio";
+    const fs::path module = moduleDirectory();
+    for (const fs::path& prefix : {programDirectory() / "..", module / "..", module / ".." / ".." / ".."}) {
+        if (prefix.parent_path().empty()) continue;
+        const std::string candidate = (prefix / config).lexically_normal().string();
         if (std::find(candidates.begin(), candidates.end(), candidate) == candidates.end())
             candidates.push_back(candidate);
     }
@@ -158,25 +162,26 @@ std::vector<std::string> shippedConfigCandidates() {
 
 OcioConfigFile findOcioConfig(const char* ocioEnv) {
     if (ocioEnv != nullptr && *ocioEnv != '\0') return {ocioEnv, true};
-    const std::vector<std::string> candidates = shippedConfigCandidates();
-    for (const std::string& candidate : candidates) {
+    for (const std::string& candidate : shippedConfigCandidates()) {
         std::error_code error;
         if (fs::is_regular_file(candidate, error)) return {candidate, false};
     }
-    throw Error("no OpenColorIO config: $OCIO is not set (or empty) and filmcomp's own config is not at " +
-                (candidates.empty() ? std::string("any place beside the program") : OIIO::Strutil::join(candidates, ", ")));
+    return {};
 }
 
 OCIO::ConstConfigRcPtr loadOcioConfig(const char* ocioEnv) {
     const OcioConfigFile file = findOcioConfig(ocioEnv);
     try {
-        OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromFile(file.path.c_str());
+        std::istringstream builtIn(builtInConfigText());
+        OCIO::ConstConfigRcPtr config = file.path.empty() ? OCIO::Config::CreateFromStream(builtIn)
+                                                          : OCIO::Config::CreateFromFile(file.path.c_str());
         config->validate();
         std::lock_guard<std::mutex> lock(labelsMutex);
         configFiles()[config.get()] = file.path;
         return config;
     } catch (const OCIO::Exception& e) {
-        throw Error("cannot load the OpenColorIO config '" + file.path + "'" +
+        throw Error((file.path.empty() ? std::string("cannot load filmcomp's built-in OpenColorIO config")
+                                       : "cannot load the OpenColorIO config '" + file.path + "'") +
                     (file.fromEnvironment ? " named by $OCIO" : "") + ": " + e.what());
     }
 }

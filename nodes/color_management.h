@@ -21,22 +21,29 @@ namespace OCIO = OCIO_NAMESPACE;
 
 // The shipped config's possible places, in the order they are tried:
 // <dir>/../share/filmcomp/ocio/config.ocio for the directory of the running program and then of
-// the module (shared library) holding this code. A build tree puts the program in build/bin and
-// a copy of nodes/ocio/config.ocio in build/share, so in-tree and installed programs look alike.
+// the module holding this code (libfilmcomp.so in <prefix>/lib, or the Python module in
+// <prefix>/lib/python3/dist-packages, which also tries <dir>/../../../share). A build tree puts
+// the program in build/bin and a copy of nodes/ocio/config.ocio in build/share, so in-tree and
+// installed programs look alike.
 std::vector<std::string> shippedConfigCandidates();
 
+// The same config compiled into the library, used when no candidate exists: a program linked
+// statically against libfilmcomp has no prefix to look in.
+const char* builtInConfigText();
+
 // The config named by `ocioEnv` (the value of $OCIO) when it is set and not empty, else the first
-// shipped candidate that exists. Throws Error saying which file failed and why, or, when none is
-// found, every place it looked.
+// shipped candidate that exists, else the built-in copy (path empty). Throws Error saying which
+// file failed and why.
 struct OcioConfigFile {
-    std::string path;
+    std::string path;  // empty for the built-in copy
     bool fromEnvironment = false;
 };
 OcioConfigFile findOcioConfig(const char* ocioEnv);
 OCIO::ConstConfigRcPtr loadOcioConfig(const char* ocioEnv);
 
 // The config of this process: loadOcioConfig($OCIO), loaded once on first use (thread-safe), so
-// changing $OCIO afterwards has no effect. ocioConfigPath() is the file it came from.
+// changing $OCIO afterwards has no effect. ocioConfigPath() is the file it came from (empty for
+// the built-in copy).
 const OCIO::ConstConfigRcPtr& ocioConfig();
 const std::string& ocioConfigPath();
 

@@ -20,6 +20,7 @@ using filmcomp::Error;
 using filmcomp::GraphBuilder;
 using filmcomp::ImageBuffer;
 using filmcomp::Value;
+using filmcomp::nodes::builtInConfigText;
 using filmcomp::nodes::displayReferredColorSpace;
 using filmcomp::nodes::fileColorSpace;
 using filmcomp::nodes::FileColorSpace;
@@ -247,6 +248,15 @@ TEST(ColorPolicy, UnknownDisplayOrViewListsTheKnownOnes) {
     EXPECT_THAT(buildError({{"view", "Filmic"}}), HasSubstr("'view': unknown view 'Filmic' of display 'sRGB'"));
     EXPECT_THAT(buildError({{"view", "Filmic"}}), HasSubstr("(known: Standard, Raw)"));
     EXPECT_EQ(buildError({}), "");
+}
+
+// The copy compiled in is the shipped file, byte for byte, and loads as a config.
+TEST(OcioConfigSearch, BuiltInCopyIsTheShippedConfig) {
+    std::ifstream file(std::string(FILMCOMP_SOURCE_DIR) + "/nodes/ocio/config.ocio", std::ios::binary);
+    const std::string shipped((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(std::string(builtInConfigText()), shipped);
+    std::istringstream text(builtInConfigText());
+    EXPECT_NO_THROW(OCIO::Config::CreateFromStream(text)->validate());
 }
 
 // The test program sits in build/bin like the CLI, so the shipped config is build/share's copy.

@@ -805,18 +805,15 @@ TEST(ColourConfigRelocation, InstalledProgramFindsTheConfigBesideIt) {
                            "installed program, linear -> ACEScg"));
 }
 
-// Without share/ the program must not fall back on the source tree or the build folder: it
-// fails, saying where it looked.
-TEST(ColourConfigRelocation, WithoutTheShareFolderTheErrorSaysWhereItLooked) {
+// Without share/ the program never falls back on the source tree or the build folder: it uses
+// the copy compiled into it, which converts exactly as the shipped file does.
+TEST(ColourConfigRelocation, WithoutTheShareFolderTheBuiltInCopyServes) {
     const InstalledCopy copy(false);
-    const CliResult r = copy.render();
-    EXPECT_TRUE(cleanFailure(r, "config.ocio"));
-    const std::string normal = (copy.prefix / "share/filmcomp/ocio/config.ocio").string();
-    const std::string dotted = (copy.prefix / "bin/../share/filmcomp/ocio/config.ocio").string();
-    EXPECT_TRUE(r.out.find(normal) != std::string::npos || r.out.find(dotted) != std::string::npos)
-        << "the error does not name " << normal << ":\n" << r.out;
-    EXPECT_THAT(r.out, ::testing::Not(HasSubstr(FILMCOMP_SOURCE_DIR))) << "it looked in the source tree";
-    EXPECT_FALSE(fs::exists(copy.work / "out.exr"));
+    ASSERT_TRUE(succeeded(copy.render()));
+    const Image out = colour::readImage((copy.work / "out.exr").string());
+    EXPECT_EQ(out.attribute("colorSpace"), "ACEScg");
+    EXPECT_TRUE(sameFloats(out, colour::ocioConvert(kShippedConfig, "linear", "ACEScg", linearValues()),
+                           "built-in config, linear -> ACEScg"));
 }
 
 }  // namespace

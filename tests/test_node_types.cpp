@@ -167,6 +167,8 @@ protected:
                                              {"Z", "G"}, {"u", "R"}, {"v", "B"}})}}),
             declOf("film", "ToFilmSpace", {{"in", "src"}}),
             declOf(kNode, type().name, std::move(params))};
+        // An InMemory node's pixels are handed in by the program; no parameter can give them.
+        if (type().name == "InMemory") decls.back().image = std::make_shared<const MemoryImage>(memoryImage());
         try {
             return Graph::build(std::move(decls));
         } catch (const Error& e) {
@@ -188,6 +190,12 @@ protected:
         std::ostringstream layout;
         layout << pixels.box() << " x " << pixels.channels() << ": ";
         return layout.str() + std::string(reinterpret_cast<const char*>(pixels.data()), pixels.bytes());
+    }
+
+    static MemoryImage memoryImage() {
+        MemoryImage image{ImageBuffer({3, 2, 90, 71}, 2), {"Y", "Z"}, {}, {}};
+        for (size_t i = 0; i < image.pixels.pixelCount() * 2; ++i) image.pixels.data()[i] = 0.001f * float(i % 977);
+        return image;
     }
 
     static uint64_t hash(const Graph& graph) { return graph.entry(size_t(graph.find(kNode))).hash; }

@@ -1,7 +1,7 @@
 // Progress: the engine's fraction covers every tile a render computes and the writing of its
 // files, only rises and ends at 1; the CLI's display turns it into a bar, farm log lines or
 // nothing.
-#include "engine/progress_display.h"
+#include "engine/cli/progress_display.h"
 #include "tests/test_util.h"
 
 #include <algorithm>

@@ -7,7 +7,7 @@
 #include <filmcomp/scene.h>
 
 #include "engine/cli/shot_frames.h"
-#include "engine/progress_display.h"
+#include "engine/cli/progress_display.h"
 
 #include <signal.h>
 #include <unistd.h>

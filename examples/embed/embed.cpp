@@ -1,33 +1,38 @@
-// Embedding filmcomp as a library: build a graph in code (no YAML, no files), render one region of
-// one node into memory, and read pixels back.
+// filmcomp as a library: a plate made in memory, defocused through film space, read back.
+// Build against an installed filmcomp with find_package(filmcomp) or pkg-config (README).
 #include <filmcomp/engine.h>
-#include <filmcomp/graph.h>
+#include <filmcomp/version.h>
 
 #include <cstdio>
+#include <fstream>
 
-int main() {
+int main(int argc, char** argv) {
     using filmcomp::Value;
+    // 320 x 180 RGB: a dim ramp with a grid of bright lights, as an HDR plate has.
+    filmcomp::MemoryImage plate{filmcomp::ImageBuffer({0, 0, 320, 180}, 3), {"R", "G", "B"}, {}, {}};
+    for (int y = 0; y < 180; ++y)
+        for (int x = 0; x < 320; ++x) {
+            const bool light = x % 40 == 20 && y % 30 == 15;
+            float* px = plate.pixels.pixel(x, y);
+            px[0] = light ? 8.0f : float(x % 8) / 64;
+            px[1] = light ? 6.0f : float(y % 8) / 64;
+            px[2] = light ? 3.0f : 0.0625f;
+        }
     filmcomp::GraphBuilder g;
-    // A black plate with a few bright "lights" on it: the checkerboard's rare bright squares.
-    g.add("plate", "Checkerboard",
-          {{"size", Value(Value::List{Value(320), Value(180)})},
-           {"square", Value(40)},
-           {"color_a", Value(0.02)},
-           {"color_b", Value(Value::List{Value(4.0), Value(3.0), Value(1.5)})}});
-    g.add("film", "ToFilmSpace", {{"in", Value("plate")}});
-    g.add("blur", "Defocus", {{"in", Value("film")}, {"size", Value(15)}});
-    g.add("out", "FromFilmSpace", {{"in", Value("blur")}});
-
+    g.addImage("plate", plate)
+        .add("film", "ToFilmSpace", {{"in", Value("plate")}})
+        .add("blur", "Defocus", {{"in", Value("film")}, {"size", Value(15)}, {"aperture", Value::map({{"blades", Value(6)}})}})
+        .add("out", "FromFilmSpace", {{"in", Value("blur")}});
     try {
         filmcomp::RenderOptions options;
-        options.tileSize = 64;
+        options.progress = [](double done) { std::fprintf(stderr, "\r%3.0f%%", 100 * done); };
         filmcomp::Engine engine(g.build(), options);
-        const filmcomp::Box2i region{100, 60, 140, 100};
-        filmcomp::ImageBuffer pixels = engine.render("out", region);
-        const float* centre = pixels.pixel(120, 80);
-        std::printf("pixel (120, 80): R=%.4f G=%.4f B=%.4f\n", centre[0], centre[1], centre[2]);
-        std::printf("tiles computed: plate %lld, blur %lld, out %lld\n", engine.stats().nodes.at("plate").tiles,
-                    engine.stats().nodes.at("blur").tiles, engine.stats().nodes.at("out").tiles);
+        const filmcomp::ImageBuffer out = engine.render("out");
+        const float* light = out.pixel(20, 15);
+        std::printf("\nfilmcomp %s: the light at (20, 15) after the blur: R=%.4f G=%.4f B=%.4f\n",
+                    filmcomp::version(), light[0], light[1], light[2]);
+        // The pixels as raw float32, row by row, for comparing with another renderer of this graph.
+        if (argc > 1) std::ofstream(argv[1], std::ios::binary).write(reinterpret_cast<const char*>(out.data()), out.bytes());
     } catch (const filmcomp::Error& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return 1;

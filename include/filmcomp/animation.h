@@ -3,6 +3,7 @@
 // a curve, `{keys: [[frame, value], ...], interpolation: linear | smooth | step}`, or the plain
 // word `frame` for the frame being rendered. A render at a frame sees plain numbers: the graph
 // resolves curves before nodes read their parameters.
+#include <filmcomp/api.h>
 #include <filmcomp/value.h>
 
 #include <optional>
@@ -11,7 +12,7 @@
 
 namespace filmcomp {
 
-class Curve {
+class FILMCOMP_API Curve {
 public:
     enum class Interpolation { Linear, Smooth, Step };
 
@@ -35,14 +36,14 @@ private:
 };
 
 // Whether `v`, or anything inside it, is a curve or the plain word `frame`.
-bool isAnimated(const Value& v);
+FILMCOMP_API bool isAnimated(const Value& v);
 
 // Throws, as Curve::parse does, for the first malformed curve inside `v`: scene loading calls it so
 // that bad keys are reported before anything renders, whatever frame is rendered.
-void checkCurves(const Value& v);
+FILMCOMP_API void checkCurves(const Value& v);
 
 // `v` with every curve inside it replaced by its number at `frame`, and every plain word `frame`
 // by the frame, each keeping its location.
-Value atFrame(const Value& v, double frame);
+FILMCOMP_API Value atFrame(const Value& v, double frame);
 
 }  // namespace filmcomp

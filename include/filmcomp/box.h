@@ -1,6 +1,8 @@
 #pragma once
 // Integer pixel rectangles. Half-open ([x0, x1) x [y0, y1)) and y-down, like EXR data windows
 // and OpenImageIO ROIs, so widths are plain differences and empty boxes need no special case.
+#include <filmcomp/api.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <ostream>
@@ -11,7 +13,7 @@ namespace filmcomp {
 // negative coordinates included.
 constexpr int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
-struct Box2i {
+struct FILMCOMP_API Box2i {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 
     constexpr Box2i() = default;

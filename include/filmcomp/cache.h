@@ -5,12 +5,13 @@
 // the identity of the files it reads (path, size, modification time, checked every render) and
 // the tile size. So after an edit only the tiles downstream of it are computed again, and a
 // changed file is never served from tiles made before.
+#include <filmcomp/api.h>
 #include <cstddef>
 #include <memory>
 
 namespace filmcomp {
 
-class Cache {
+class FILMCOMP_API Cache {
 public:
     // `budgetBytes`: tile memory kept once no running render needs it (least recently used go
     // first). While renders run the cache also holds what they still need, whatever the budget.

@@ -5,6 +5,7 @@
 //
 // An Engine renders one graph, one render at a time; any number of Engines may render one graph
 // (or graphs sharing nodes) at the same time, from different threads.
+#include <filmcomp/api.h>
 #include <filmcomp/cache.h>
 #include <filmcomp/graph.h>
 
@@ -20,7 +21,7 @@ namespace filmcomp {
 // Asks renders to stop: cancel() may be called from any thread, and from a signal handler (it is
 // one lock-free atomic store). Renders check it between tiles and inside long ones, and then end
 // by throwing Cancelled, leaving no output file behind.
-class CancelToken {
+class FILMCOMP_API CancelToken {
 public:
     void cancel() { cancelled_.store(true, std::memory_order_relaxed); }
     bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
@@ -30,7 +31,7 @@ private:
     static_assert(std::atomic<bool>::is_always_lock_free, "cancel() must be safe in a signal handler");
 };
 
-struct RenderOptions {
+struct FILMCOMP_API RenderOptions {
     int threads = 0;      // 0 = all cores
     int tileSize = 128;
     std::shared_ptr<Cache> cache;  // null = Cache::process()
@@ -48,7 +49,7 @@ struct RenderOptions {
     std::function<void(double)> progress;
 };
 
-struct NodeStats {
+struct FILMCOMP_API NodeStats {
     long long tiles = 0;         // tiles delivered (computed or passed through)
     long long skippedTiles = 0;  // of those, passed through without computing
     double seconds = 0;          // CPU time in this node's own code (prepare, tiles, writing), all threads
@@ -56,7 +57,7 @@ struct NodeStats {
     std::map<std::string, long long> counts;  // TileContext::count() totals of this render
 };
 
-struct RenderStats {
+struct FILMCOMP_API RenderStats {
     std::map<std::string, NodeStats> nodes;  // every node of the graph, needed or not
     double seconds = 0;
     size_t cachedBytes = 0;  // tile memory the cache keeps for later renders (at most its budget)
@@ -65,7 +66,7 @@ struct RenderStats {
     long long unreleasedTileUses = 0;
 };
 
-class Engine {
+class FILMCOMP_API Engine {
 public:
     Engine(std::shared_ptr<const Graph> graph, RenderOptions options = {});
     ~Engine();

@@ -2,13 +2,14 @@
 // Errors are exceptions carrying where in a scene file they come from, so every message the user
 // sees reads "scene.yaml:12:5: node 'blur': ...". Code built without a scene file leaves the
 // location empty and the message still names the node.
+#include <filmcomp/api.h>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace filmcomp {
 
-struct SourceLocation {
+struct FILMCOMP_API SourceLocation {
     std::string file;
     int line = 0;    // 1-based; 0 = unknown
     int column = 0;  // 1-based; 0 = unknown
@@ -21,7 +22,7 @@ struct SourceLocation {
     std::string str() const;  // "file:line:column", or "" when unknown
 };
 
-class Error : public std::runtime_error {
+class FILMCOMP_API Error : public std::runtime_error {
 public:
     Error(const std::string& message, SourceLocation where = {}, std::string nodeId = {});
 
@@ -39,10 +40,10 @@ private:
 };
 
 // "a, b, c": the names an error message lists (known keys, choices, colour spaces).
-std::string listed(const std::vector<std::string>& names);
+FILMCOMP_API std::string listed(const std::vector<std::string>& names);
 
 // A render stopped because it was asked to (RenderOptions::cancel): not a fault of the scene.
-class Cancelled : public Error {
+class FILMCOMP_API Cancelled : public Error {
 public:
     Cancelled() : Error("the render was cancelled") {}
 };

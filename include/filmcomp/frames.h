@@ -1,5 +1,6 @@
 #pragma once
 // Shots: lists of frames and frame-numbered file names (image sequences).
+#include <filmcomp/api.h>
 #include <filmcomp/error.h>
 
 #include <cstddef>
@@ -13,7 +14,7 @@ namespace filmcomp {
 // and the file, give black (the size and channels of the nearest frame on disk), or hold the
 // nearest earlier frame on disk (the nearest later one before the first), as Nuke's Read does.
 enum class MissingFrames { Error, Black, Hold };
-MissingFrames parseMissingFrames(const std::string& text);  // "error" | "black" | "hold"; throws Error
+FILMCOMP_API MissingFrames parseMissingFrames(const std::string& text);  // "error" | "black" | "hold"; throws Error
 
 // More frames than any shot has (an hour at 240 fps is 864000): a typo, not a wish.
 constexpr size_t kMaxFrames = 1'000'000;
@@ -23,20 +24,20 @@ constexpr size_t kMaxFrames = 1'000'000;
 // items are allowed. Throws Error (naming the list) for an empty list or item, an end before its
 // start ("10-1"), a number or step that is not a whole number ("1-x", "1-10x0"), a frame listed
 // twice, or more than kMaxFrames frames.
-std::vector<int> parseFrames(const std::string& list);
+FILMCOMP_API std::vector<int> parseFrames(const std::string& list);
 
 // Whether a file name holds a frame number pattern (in its name, not in its folders):
 //   "####", "@@@@"  one character per digit of padding (Nuke; one alone is unpadded)
 //   "%d", "%04d"    printf's
 //   "$F", "$F4"     Houdini's
-bool hasFramePattern(const std::string& path);
+FILMCOMP_API bool hasFramePattern(const std::string& path);
 
 // `path` with every frame pattern replaced by `frame`, padded as printf pads ("-005" for -5 with
 // "####"). A path without a pattern is returned unchanged.
-std::string frameFile(const std::string& path, int frame);
+FILMCOMP_API std::string frameFile(const std::string& path, int frame);
 
 // The frames of `pattern` whose files exist now, ascending (its folder is listed); {} without a
 // pattern or when the folder is missing.
-std::vector<int> framesOnDisk(const std::string& pattern);
+FILMCOMP_API std::vector<int> framesOnDisk(const std::string& pattern);
 
 }  // namespace filmcomp

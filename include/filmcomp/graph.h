@@ -1,6 +1,7 @@
 #pragma once
 // An immutable, validated node graph. Built from declarations (by the scene loader or by code);
 // construction checks types, parameters, connections and cycles, so a Graph that exists is sound.
+#include <filmcomp/api.h>
 #include <filmcomp/node.h>
 
 #include <cstdint>
@@ -13,7 +14,7 @@
 
 namespace filmcomp {
 
-class Graph : public std::enable_shared_from_this<Graph> {
+class FILMCOMP_API Graph : public std::enable_shared_from_this<Graph> {
 public:
     struct Entry {
         // Never changes (renders keep their state in plans), so the graphs of a shot's frames
@@ -82,22 +83,22 @@ private:
 };
 
 // Whether two paths name one file, existing or not (through symlinks, "..", hard links).
-bool sameFile(const std::string& a, const std::string& b);
+FILMCOMP_API bool sameFile(const std::string& a, const std::string& b);
 // What a path names, for telling whether two paths are one file: device and inode when it
 // exists (so symlinks, "..", and hard links agree), else its absolute path with symlinks resolved
 // as far as it exists.
-std::string fileIdentity(const std::string& path);
+FILMCOMP_API std::string fileIdentity(const std::string& path);
 
 // A file's contents as found now: path, device and inode, size, modification and change times
 // (a tool renaming a new file over it, or rewriting it in place, gives another version).
-std::string fileVersion(const std::string& path);
+FILMCOMP_API std::string fileVersion(const std::string& path);
 
 // Convenience for building graphs in code without a scene file:
 //   GraphBuilder g;
 //   g.add("plate", "Checkerboard", {{"size", Value(Value::List{512, 512})}});
 //   g.add("soft", "Defocus", {{"in", "plate"}, {"size", 12}});
 //   auto graph = g.build();
-class GraphBuilder {
+class FILMCOMP_API GraphBuilder {
 public:
     GraphBuilder& add(std::string id, std::string type, Value::Map params = {});
     // An InMemory source node holding `image`.

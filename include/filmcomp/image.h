@@ -1,5 +1,6 @@
 #pragma once
 // What flows along graph edges: whole-image facts (ImageInfo) and pixel rectangles (ImageBuffer).
+#include <filmcomp/api.h>
 #include <filmcomp/box.h>
 
 #include <map>
@@ -9,7 +10,7 @@
 
 namespace filmcomp {
 
-struct ImageInfo {
+struct FILMCOMP_API ImageInfo {
     Box2i format;      // display window: the frame the artist sees
     Box2i dataWindow;  // where pixels are defined; outside it every channel reads 0
     std::vector<std::string> channels;
@@ -29,7 +30,7 @@ struct ImageInfo {
 
 // Interleaved float pixels over a box: value (x, y, c) is at ((y - box.y0) * width + x - box.x0)
 // * channels + c. Interleaved because film space works on all channels of a pixel together.
-class ImageBuffer {
+class FILMCOMP_API ImageBuffer {
 public:
     ImageBuffer() = default;
     ImageBuffer(const Box2i& box, int channels);  // zero-filled
@@ -63,7 +64,7 @@ private:
 // pixels.box(), which is the data window; `info.format` is the display window (the data window
 // when left empty). Values go in as they are, NaN and Inf included: the ops that do numeric work
 // replace them, as they do for a file's.
-struct MemoryImage {
+struct FILMCOMP_API MemoryImage {
     ImageBuffer pixels;
     std::vector<std::string> channels;  // one name per channel of `pixels`, e.g. R, G, B, Z
     Box2i format;

@@ -2,6 +2,7 @@
 // The node contract. A node says *what* an image is (info, which input pixels a tile needs, how a
 // tile is computed); the engine alone decides order, threads and caching (Halide's split). Nodes
 // never see tiles of other nodes except through the contexts below.
+#include <filmcomp/api.h>
 #include <filmcomp/error.h>
 #include <filmcomp/frames.h>
 #include <filmcomp/image.h>
@@ -21,7 +22,7 @@ enum class ParamKind { Number, Integer, Bool, String, Enum, List, Map, Input, An
 // NodeParams takes defaults and ranges from it and `filmcomp nodes` prints it. Built by the
 // factories below and refined in place, e.g.
 //   ParamSpec::integer("levels", 256, "number of precomputed stains").range(2, 4096)
-struct ParamSpec {
+struct FILMCOMP_API ParamSpec {
     std::string name;
     ParamKind kind = ParamKind::Any;
     std::string doc;
@@ -53,7 +54,7 @@ struct ParamSpec {
 };
 
 // Everything a node is constructed from: its declaration plus where relative paths resolve.
-struct NodeDecl {
+struct FILMCOMP_API NodeDecl {
     std::string id;
     std::string type;
     Value::Map params;
@@ -73,7 +74,7 @@ struct NodeDecl {
 // given or the spec's default, range-checked; errors point at the offending value. Reading a
 // parameter the type does not declare, or one without a default that is not given (check
 // has() first), is a programming error: std::logic_error.
-class NodeParams {
+class FILMCOMP_API NodeParams {
 public:
     NodeParams(const NodeDecl& decl, const std::vector<ParamSpec>& specs) : decl_(decl), specs_(specs) {}
     // The declaration alone, for code outside the node (the graph, the CLI): what was written
@@ -121,7 +122,7 @@ private:
 };
 
 // Per-render facts nodes may consult, e.g. the physical camera declared once in the scene.
-struct RenderSettings {
+struct FILMCOMP_API RenderSettings {
     Value camera;  // settings.camera of the scene (a map) resolved at `frame`, or null
     std::optional<int> frame;  // the frame of a shot being rendered; none for a still
     // Outputs carry the time they were written (EXR capDate, TIFF DateTime). Off by default, so
@@ -129,7 +130,7 @@ struct RenderSettings {
     bool fileTimestamps = false;
 };
 
-class PrepareContext {
+class FILMCOMP_API PrepareContext {
 public:
     virtual ~PrepareContext() = default;
     virtual bool hasInput(size_t slot) const = 0;
@@ -145,7 +146,7 @@ public:
     virtual void checkCancelled() const = 0;
 };
 
-class TileContext {
+class FILMCOMP_API TileContext {
 public:
     virtual ~TileContext() = default;
     virtual const Box2i& tile() const = 0;  // the output box to fill (within the data window)
@@ -167,7 +168,7 @@ public:
 };
 
 // What a sink sees while it writes the image it was handed.
-class OutputContext {
+class FILMCOMP_API OutputContext {
 public:
     virtual ~OutputContext() = default;
     virtual const ImageInfo& info() const = 0;  // the image's (the sink's input's)
@@ -183,7 +184,7 @@ public:
 // transform, which channels to touch): made by prepare(), then only read, by every thread of
 // that render. Nodes themselves never change after construction, so any number of renders of
 // one graph may run at once, each with its own plans.
-struct Plan {
+struct FILMCOMP_API Plan {
     virtual ~Plan() = default;
 };
 using PlanPtr = std::shared_ptr<const Plan>;
@@ -196,7 +197,7 @@ const P& planAs(const Plan& plan) {
     return *own;
 }
 
-class Node {
+class FILMCOMP_API Node {
 public:
     explicit Node(const NodeDecl& decl) : id_(decl.id), type_(decl.type), where_(decl.where) {}
     virtual ~Node() = default;
@@ -251,7 +252,7 @@ private:
     SourceLocation where_;
 };
 
-struct NodeType {
+struct FILMCOMP_API NodeType {
     std::string name;
     std::string doc;
     std::vector<ParamSpec> params;  // every key the node accepts besides id/type
@@ -261,7 +262,7 @@ struct NodeType {
 
 // The catalogue of node types. The built-in ones are listed in nodes/registry.cpp; embedding
 // programs may add their own before building graphs.
-class NodeRegistry {
+class FILMCOMP_API NodeRegistry {
 public:
     static NodeRegistry& builtin();
     void add(NodeType type);

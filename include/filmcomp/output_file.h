@@ -2,6 +2,7 @@
 // Every output (images, --stats JSON) is written under a temporary name beside its target and
 // renamed over it once complete: a failed or interrupted write never leaves a half file behind
 // and never destroys the previous one.
+#include <filmcomp/api.h>
 #include <cstdio>
 #include <string>
 
@@ -18,7 +19,7 @@ class CancelToken;
 // points to is replaced. Creating one creates the missing folders and removes, in that
 // folder, the leftovers of processes of this host that are gone (killed by SIGKILL, say); never
 // those of other hosts sharing the folder, of live processes, or anything else.
-class TemporaryOutput {
+class FILMCOMP_API TemporaryOutput {
 public:
     explicit TemporaryOutput(const std::string& target);  // creates the file, empty; throws Error
     ~TemporaryOutput();                                    // removes the file unless committed
@@ -49,18 +50,18 @@ private:
 };
 
 // `contents` into `target` through a TemporaryOutput; throws Error naming the target.
-void writeFileAtomically(const std::string& target, const std::string& contents);
+FILMCOMP_API void writeFileAtomically(const std::string& target, const std::string& contents);
 
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that remove every TemporaryOutput still in
 // flight, then end the process by the same signal (so the shell sees 130, 143...). A signal that
 // is ignored (SIGHUP under nohup) or already has a handler of the program is left as it is.
-void removeTemporaryOutputsOnSignal();
+FILMCOMP_API void removeTemporaryOutputsOnSignal();
 
 // The same handlers, but the first of those signals only cancels `token` (which must outlive the
 // handlers), so renders unwind by themselves: tiles stop, temporaries go, and the program then
 // ends by cancellingSignal(). A second signal, should a render not stop, ends the process as
 // removeTemporaryOutputsOnSignal() does.
-void cancelOnSignal(CancelToken& token);
-int cancellingSignal();  // the signal that cancelled `token`, 0 = none
+FILMCOMP_API void cancelOnSignal(CancelToken& token);
+FILMCOMP_API int cancellingSignal();  // the signal that cancelled `token`, 0 = none
 
 }  // namespace filmcomp

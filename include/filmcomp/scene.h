@@ -1,5 +1,6 @@
 #pragma once
 // Scene files: YAML documents declaring a graph (see README "Scene file reference").
+#include <filmcomp/api.h>
 #include <filmcomp/graph.h>
 
 #include <cstdint>
@@ -11,7 +12,7 @@
 
 namespace filmcomp {
 
-struct SceneSettings {
+struct FILMCOMP_API SceneSettings {
     int tileSize = 128;
     int threads = 0;  // 0 = all cores
     double cacheMegabytes = 1024;
@@ -21,7 +22,7 @@ struct SceneSettings {
     MissingFrames missingFrames = MissingFrames::Error;  // settings.missing_frames
 };
 
-struct Scene {
+struct FILMCOMP_API Scene {
     std::string path;
     SceneSettings settings;  // with what LoadOptions override
     // Built at the first of settings.frames (Graph::atFrame gives the others); a still's has none.
@@ -29,15 +30,15 @@ struct Scene {
 };
 
 // A `--set ID.KEY=VALUE` override; VALUE is parsed as YAML (so `[1, 2]` is a list).
-struct ParamOverride {
+struct FILMCOMP_API ParamOverride {
     std::string nodeId;
     std::string key;
     std::string valueText;
 };
-ParamOverride parseOverride(const std::string& text);  // throws Error on "ID.KEY=VALUE" misuse
+FILMCOMP_API ParamOverride parseOverride(const std::string& text);  // throws Error on "ID.KEY=VALUE" misuse
 
 // What the command line adds to a scene file.
-struct LoadOptions {
+struct FILMCOMP_API LoadOptions {
     std::vector<ParamOverride> overrides;
     // ${NAME} in the scene's strings expands to variables[NAME], else to the environment's NAME;
     // an undefined one is an error where it is used.
@@ -47,10 +48,10 @@ struct LoadOptions {
 };
 
 // "NAME=VALUE" of --var; throws Error on misuse.
-std::pair<std::string, std::string> parseVariable(const std::string& text);
+FILMCOMP_API std::pair<std::string, std::string> parseVariable(const std::string& text);
 
-Scene loadScene(const std::string& path, const LoadOptions& options = {});
-Scene parseScene(const std::string& yamlText, const std::string& displayName, const std::string& baseDir,
+FILMCOMP_API Scene loadScene(const std::string& path, const LoadOptions& options = {});
+FILMCOMP_API Scene parseScene(const std::string& yamlText, const std::string& displayName, const std::string& baseDir,
                  const LoadOptions& options = {});
 
 }  // namespace filmcomp

@@ -2,6 +2,7 @@
 // Parameter values of nodes: a small JSON-like tree that remembers where in the scene file each
 // value was written. The YAML loader produces it; C++ callers build it directly, so the engine
 // never depends on YAML.
+#include <filmcomp/api.h>
 #include <filmcomp/error.h>
 
 #include <functional>
@@ -12,7 +13,7 @@
 
 namespace filmcomp {
 
-class Value {
+class FILMCOMP_API Value {
 public:
     enum class Kind { Null, Bool, Number, String, List, Map };
     using List = std::vector<Value>;

@@ -1,4 +1,4 @@
-#include "engine/progress_display.h"
+#include "engine/cli/progress_display.h"
 
 #include <filmcomp/error.h>
 

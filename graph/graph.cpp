@@ -347,13 +347,13 @@ std::shared_ptr<const Graph> Graph::rebuiltWith(const std::string& id,
 
 std::shared_ptr<const Graph> Graph::withParams(const std::string& id, const Value::Map& params) const {
     return rebuiltWith(id, [&](NodeDecl& decl) {
-        for (const auto& [key, value] : params) {
+        for (const auto& param : params) {
             auto given = std::find_if(decl.params.begin(), decl.params.end(),
-                                      [&](const auto& param) { return param.first == key; });
+                                      [&](const auto& old) { return old.first == param.first; });
             if (given == decl.params.end())
-                decl.params.emplace_back(key, value);
+                decl.params.push_back(param);
             else
-                given->second = value;
+                given->second = param.second;
         }
     });
 }

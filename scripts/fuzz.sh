@@ -34,9 +34,13 @@ esac
 out="$root/build-fuzz"
 mkdir -p "$out/obj"
 
+# CMake's configure step alone makes the generated sources (version.h, the compiled-in OCIO config).
+cmake -S "$root" -B "$out/cmake" -G Ninja -DFILMCOMP_BUILD_TESTS=OFF -DFILMCOMP_BUILD_BENCHMARKS=OFF \
+  -DFILMCOMP_BUILD_PYTHON=OFF >/dev/null
+
 # A generated Ninja file gives incremental rebuilds with header dependencies for free.
 cxxflags="-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined"
-cxxflags+=" -I$root/include -I$root"
+cxxflags+=" -I$root/include -I$out/cmake/include -I$root"
 cxxflags+=" $(pkg-config --cflags OpenImageIO OpenColorIO yaml-cpp tbb)"
 libs="$(pkg-config --libs OpenImageIO OpenColorIO yaml-cpp tbb) -lpthread"
 {
@@ -50,7 +54,7 @@ libs="$(pkg-config --libs OpenImageIO OpenColorIO yaml-cpp tbb) -lpthread"
   echo "  command = \$cxx -fsanitize=fuzzer,address,undefined \$in -o \$out $libs"
   engine=()
   for src in "$root"/graph/*.cpp "$root"/engine/*.cpp "$root"/nodes/*.cpp "$root"/nodes/kernels/*.cpp \
-             "$root"/tests/fuzz/*.cpp; do
+             "$out"/cmake/generated/*.cpp "$root"/tests/fuzz/*.cpp; do
     obj="obj/$(realpath --relative-to="$root" "$src" | tr / _).o"
     echo "build $obj: cxx $src"
     # Only the targets themselves get the fuzzer's coverage hooks and entry point.

@@ -96,6 +96,25 @@ class InstalledPackage(unittest.TestCase):
         self.assertTrue(os.path.exists(os.path.join(self.work, "out.exr")))
 
 
+def readme_block(section, language):
+    """The first ```language block of README.md's `section`."""
+    with open(os.path.join(pkg.ROOT, "README.md")) as f:
+        text = f.read()
+    start = text.index("\n## " + section + "\n")
+    end = text.find("\n## ", start + 1)
+    body = text[start:end if end >= 0 else len(text)]
+    fence = "```" + language + "\n"
+    return body[body.index(fence) + len(fence):].split("```", 1)[0]
+
+
+class ReadmeExamples(unittest.TestCase):
+    """The README shows the examples the tests build and run, as they are."""
+
+    def test_cpp(self):
+        with open(pkg.EXAMPLE) as f:
+            self.assertEqual(readme_block("Using filmcomp from C++", "cpp"), f.read())
+
+
 class ParentProject(unittest.TestCase):
     def test_add_subdirectory(self):
         with tempfile.TemporaryDirectory(prefix="filmcomp-parent-") as work:

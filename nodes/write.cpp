@@ -1,6 +1,7 @@
 #include "nodes/write.h"
 
 #include "nodes/color_transform.h"
+#include "nodes/output_path.h"
 
 #include <filmcomp/output_file.h>
 
@@ -228,6 +229,7 @@ public:
     explicit WriteNode(const NodeParams& params)
         : Node(params.decl()),
           path_(params.path("file")),
+          fileWhere_(params.where("file")),
           format_(params.at("file", [&]() -> const FileFormat& { return formatOf(path_); })),
           bits_(bitsParam(params)),
           compression_(params.string("compression")),
@@ -248,8 +250,12 @@ public:
                                       "the view's colour space), not both");
     }
 
-    // The layout and colour plan are checked here too, so `validate` finds what `render` would.
+    // Whether the file can be written there, the layout and the colour plan are checked here
+    // too, so `validate` finds what `render` would (a render describes its outputs before it
+    // computes any pixel).
     ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override {
+        if (const std::string why = whyCannotWrite(path_.string()); !why.empty())
+            throw Error(cannotWrite(why), fileWhere_, id());
         fileLayout(*inputs[0]);
         fileColor(*inputs[0]);
         return *inputs[0];
@@ -601,6 +607,7 @@ private:
     }
 
     fs::path path_;
+    SourceLocation fileWhere_;
     const FileFormat& format_;
     Bits bits_;
     std::string compression_;

@@ -5,15 +5,19 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 using filmcomp::testing::TempDir;
 using ::testing::HasSubstr;
 
 namespace {
 
+using filmcomp::testing::CliJob;
 using filmcomp::testing::CliResult;
 
 CliResult run(const std::string& args) { return filmcomp::testing::runCli(std::filesystem::current_path(), args); }
+
+CliJob job(const std::filesystem::path& cwd, const std::string& args) { return {cwd, args, ""}; }
 
 std::string writeFile(const TempDir& dir, const std::string& name, const std::string& text) {
     const std::string path = dir.file(name);
@@ -88,6 +92,38 @@ TEST(Cli, SetOverridesAParameter) {
     const CliResult bad = run("render " + scene + " --set graded.gain=much");
     EXPECT_EQ(bad.status, 1);
     EXPECT_THAT(bad.out, HasSubstr("--set graded.gain"));
+}
+
+// What render would refuse to write, validate refuses too, with the same line: pointing at the
+// Write's file.
+TEST(Cli, ValidateFindsOutputsThatCannotBeWritten) {
+    TempDir dir;
+    writeFile(dir, "notes.txt", "a file, not a folder\n");
+    std::filesystem::create_directories(dir.file("folder.exr"));
+    auto writing = [&](const std::string& name, const std::string& file, const std::string& more = "") {
+        return writeFile(dir, name,
+                         "filmcomp: 1\nnodes:\n  - {id: plate, type: Checkerboard, size: [8, 8]}\n"
+                         "  - {id: out, type: Write, in: plate, file: " + file + more + "}\n");
+    };
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {writing("under_file.yaml", "notes.txt/sub/out.exr"),
+         "under_file.yaml:4:45: node 'out': cannot write '" + dir.file("notes.txt/sub/out.exr") +
+             "': Not a directory ('" + dir.file("notes.txt") + "' is not a folder)"},
+        {writing("over_folder.yaml", "folder.exr"),
+         "over_folder.yaml:4:45: node 'out': cannot write '" + dir.file("folder.exr") + "': Is a directory"},
+        {writing("png.yaml", "out.png", ", channels: [R, G]"), "png.yaml:4:64: node 'out': PNG files hold RGB"},
+    };
+    std::vector<CliJob> jobs;
+    for (const auto& [scene, said] : cases)
+        for (const char* command : {"validate ", "render --quiet "}) jobs.push_back(job(dir.path(), command + scene));
+    const std::vector<CliResult> r = filmcomp::testing::runConcurrently(jobs);
+    for (size_t i = 0; i < cases.size(); ++i) {
+        SCOPED_TRACE(cases[i].first);
+        EXPECT_EQ(r[2 * i].status, 1);
+        EXPECT_THAT(r[2 * i].out, HasSubstr(cases[i].second));
+        EXPECT_EQ(r[2 * i].out, r[2 * i + 1].out);  // render's error, word for word
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir.file("out.png")));
 }
 
 TEST(Cli, ValidateGraphAndNodes) {

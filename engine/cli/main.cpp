@@ -8,6 +8,7 @@
 
 #include "engine/cli/shot_frames.h"
 #include "engine/progress_display.h"
+#include "nodes/output_path.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -174,13 +175,14 @@ void writeStats(const std::string& path, const std::vector<FrameStats>& frames) 
     writeFileAtomically(path, os.str());
 }
 
-// --stats must never replace what the render reads or makes: refused before anything runs.
+// --stats must never replace what the render reads or makes, and must be writable (as a
+// Write's file must): refused before anything runs, not after the render.
 void checkStatsPath(const std::string& path, const Graph& g, const std::string& scenePath) {
     auto refuse = [&](const std::string& what) {
         throw Error("--stats " + path + ": would overwrite " + what);
     };
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) throw Error("--stats " + path + ": is a directory, not a file");
+    if (const std::string why = nodes::whyCannotWrite(path); !why.empty())
+        throw Error("--stats " + path + ": cannot write it: " + why);
     if (sameFile(path, scenePath)) refuse("the scene file");
     for (size_t i = 0; i < g.size(); ++i) {
         const Graph::Entry& e = g.entry(i);
@@ -371,14 +373,14 @@ int main(int argc, char** argv) {
         }
         if (o.command == "validate") {
             // Beyond parsing: every frame's graph, and every node's image description at each
-            // frame, so missing files and channel mismatches are found without rendering.
+            // frame (the Writes' too: their formats, channels and folders), so missing files,
+            // channel mismatches and outputs that cannot be written are found without rendering.
             Scene scene = loadScene(o.scene, o.load);
             Engine engine(scene.graph, renderOptions(o, scene));
             for (const FrameOutputs& job : shotOutputs(scene)) {
                 if (job.frame) engine.setFrame(*job.frame);
                 const Graph& g = engine.graph();
-                for (size_t i = 0; i < g.size(); ++i)
-                    if (!g.entry(i).node->isOutput()) engine.info(g.entry(i).decl.id);
+                for (size_t i = 0; i < g.size(); ++i) engine.info(g.entry(i).decl.id);
             }
             std::cout << o.scene << ": ok\n";
             return 0;

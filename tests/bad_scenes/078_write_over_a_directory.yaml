@@ -1,5 +1,5 @@
 # expect: node 'out': cannot write 'a_directory.exr': Is a directory
-# at: 6:5
+# at: 6:45
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -251,7 +251,7 @@ TEST(BadScenes, FailedRenderKeepsEveryEarlierOutput) {
     writeBytes(dir.path() / "two.yaml", scene);
     const CliResult r = runCli(dir.path(), "render two.yaml");
     EXPECT_EQ(r.status, 1) << r.out;
-    EXPECT_THAT(r.out, HasSubstr("two.yaml:6:5: node 'bad': cannot write"));
+    EXPECT_THAT(r.out, HasSubstr("two.yaml:6:46: node 'bad': cannot write"));
     EXPECT_EQ(readBytes(dir.path() / "out.exr"), readBytes(dir.path() / "plate.exr"));
     for (const auto& e : fs::directory_iterator(dir.path()))
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "temporary file left: " << e.path();

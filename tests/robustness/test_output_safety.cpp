@@ -341,6 +341,23 @@ TEST(OutputSafety, WriteIntoAReadOnlyFolderFailsCleanly) {
     fs::permissions(f.path("renders"), fs::perms::owner_all);
 }
 
+// validate sees what the render would meet: a folder to be made inside one that is read-only.
+TEST(OutputSafety, ValidateFindsAReadOnlyFolder) {
+    RobustFolder f;
+    f.write("renders/keep.txt", "kept");
+    const fs::perms readOnly = fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                               fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec;
+    fs::permissions(f.path("renders"), readOnly);
+    const std::optional<std::string> prefix = unprivilegedPrefix();
+    if (!prefix) GTEST_SKIP() << "root, and user nobody cannot run this build (setpriv, folder permissions)";
+    f.scene(writeScene("renders/shot/out.exr"));
+    const CliResult validate = f.run("validate scene.yaml", 60, *prefix);
+    EXPECT_TRUE(cleanFailure(validate, {"scene.yaml:", "node 'out'", "cannot write 'renders/shot/out.exr': Permission denied"}));
+    EXPECT_EQ(validate.out, f.run("render scene.yaml --quiet", 60, *prefix).out);
+    EXPECT_TRUE(f.untouched());
+    fs::permissions(f.path("renders"), fs::perms::owner_all);
+}
+
 TEST(OutputSafety, WriteOverADirectoryFailsCleanly) {
     RobustFolder f;
     f.write("a_folder.exr/keep.txt", "kept");
@@ -355,8 +372,11 @@ TEST(OutputSafety, WriteUnderARegularFileFailsCleanly) {
 
 TEST(OutputSafety, WriteIntoProcFailsCleanly) {
     RobustFolder f;
-    for (const char* file : {"/proc/out.exr", "/proc/self/out.exr", "/proc/filmcomp-nowhere/out.exr"})
+    for (const char* file : {"/proc/out.exr", "/proc/filmcomp-nowhere/out.exr"})
         expectWriteFailsCleanly(f, file, "No such file or directory");
+    // Refused when the file is made (no such file), or in some containers already when the
+    // render checks that it may create files there (operation not permitted).
+    expectWriteFailsCleanly(f, "/proc/self/out.exr", "");
 }
 
 TEST(OutputSafety, SymlinkedOutputStaysALinkAndTheLinkedFileIsReplaced) {

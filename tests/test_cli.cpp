@@ -1,7 +1,12 @@
-// The command line as users meet it: exit codes, messages, --stats, --set, validate, graph, nodes.
+// The command line as users meet it: exit codes, messages, --help, --version, --stats, --set,
+// validate, graph, nodes.
 #include "tests/cli_harness.h"
 #include "tests/test_util.h"
 
+#include <filmcomp/node.h>
+#include <filmcomp/version.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,10 +19,26 @@ namespace {
 
 using filmcomp::testing::CliJob;
 using filmcomp::testing::CliResult;
+using filmcomp::testing::shellQuote;
 
 CliResult run(const std::string& args) { return filmcomp::testing::runCli(std::filesystem::current_path(), args); }
 
 CliJob job(const std::filesystem::path& cwd, const std::string& args) { return {cwd, args, ""}; }
+
+// `filmcomp ARGS` with its stderr dropped: what it prints on stdout alone.
+CliJob stdoutOnly(const std::string& args) {
+    return {std::filesystem::current_path(), "-c " + shellQuote(shellQuote(FILMCOMP_CLI) + " " + args + " 2>/dev/null"),
+            "", "/bin/sh"};
+}
+
+// The lines of `text` that start in the first column: the type names `filmcomp nodes` prints.
+std::vector<std::string> unindentedLines(const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty() && line[0] != ' ') lines.push_back(line);
+    return lines;
+}
 
 std::string writeFile(const TempDir& dir, const std::string& name, const std::string& text) {
     const std::string path = dir.file(name);
@@ -46,6 +67,67 @@ TEST(Cli, HelpAndNoArguments) {
     EXPECT_EQ(run("").status, 2);
     EXPECT_EQ(run("frobnicate x.yaml").status, 2);
     EXPECT_EQ(run("render").status, 2);
+}
+
+// Every command's usage, on stdout with exit status 0; the other ways of asking for it give the
+// same text, and the overview lists every command.
+TEST(Cli, EveryCommandHasHelp) {
+    const std::vector<std::string> commands = {"render", "validate", "graph",       "nodes",
+                                               "farm submit", "farm status", "help", "version"};
+    std::vector<CliJob> jobs;
+    for (const std::string& command : commands) jobs.push_back(stdoutOnly(command + " --help"));
+    // The same usage as `render --help`, `farm status --help` and `validate --help`; help wins
+    // over whatever else is on the line.
+    const std::vector<std::pair<std::string, size_t>> others = {
+        {"render -h", 0}, {"help farm status", 5}, {"validate scene.yaml --bogus -h", 1}};
+    for (const auto& [args, same] : others) jobs.push_back(stdoutOnly(args));
+    for (const char* overview : {"--help", "help"}) jobs.push_back(stdoutOnly(overview));
+    jobs.push_back(stdoutOnly("farm --help"));
+    const std::vector<CliResult> r = filmcomp::testing::runConcurrently(jobs);
+    for (size_t i = 0; i < jobs.size(); ++i) EXPECT_EQ(r[i].status, 0) << jobs[i].args;
+    for (size_t c = 0; c < commands.size(); ++c) {
+        EXPECT_THAT(r[c].out, ::testing::StartsWith("usage: filmcomp " + commands[c])) << commands[c];
+        EXPECT_THAT(r[c].out, HasSubstr("\n  -h, --help ")) << commands[c];
+    }
+    for (size_t i = 0; i < others.size(); ++i)
+        EXPECT_EQ(r[commands.size() + i].out, r[others[i].second].out) << others[i].first;
+    const size_t overview = commands.size() + others.size();
+    EXPECT_EQ(r[overview].out, r[overview + 1].out);
+    for (const std::string& command : commands) EXPECT_THAT(r[overview].out, HasSubstr("\n  filmcomp " + command + " "));
+    // Both farm commands' usages, as each prints it.
+    EXPECT_EQ(r.back().out, r[4].out + "\n" + r[5].out);
+}
+
+TEST(Cli, VersionPrintsTheVersion) {
+    const std::vector<CliResult> r = filmcomp::testing::runConcurrently({stdoutOnly("--version"), stdoutOnly("version")});
+    for (const CliResult& v : r) {
+        EXPECT_EQ(v.status, 0);
+        EXPECT_EQ(v.out, std::string("filmcomp ") + filmcomp::version() + "\n");
+    }
+    EXPECT_EQ(std::string(filmcomp::version()), "1.0.0");
+}
+
+// Misuse names the command and shows its usage; options are a command's own.
+TEST(Cli, MisuseShowsTheCommandsUsage) {
+    TempDir dir;
+    const std::string scene = writeFile(dir, "s.yaml", kScene);
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"render " + scene + " --bogus", "filmcomp: render: unknown option '--bogus'\n\nusage: filmcomp render "},
+        {"validate " + scene + " --threads 2", "filmcomp: validate: unknown option '--threads'\n\nusage: filmcomp validate "},
+        {"farm submit --chunk 4", "filmcomp: farm submit: needs a scene file\n\nusage: filmcomp farm submit "},
+        {"farm status x", "filmcomp: farm status: expects a job id (a number), got 'x'\n\nusage: filmcomp farm status "},
+        {"farm", "filmcomp: farm: needs a command: submit or status\n\nusage: filmcomp farm submit "},
+        {"help frobnicate", "filmcomp: help: no command 'frobnicate'\n\nusage: filmcomp help "},
+        {"version 2", "filmcomp: version: unexpected argument '2'\n\nusage: filmcomp version"},
+    };
+    std::vector<CliJob> jobs;
+    for (const auto& [args, said] : cases) jobs.push_back(job(std::filesystem::current_path(), args));
+    const std::vector<CliResult> results = filmcomp::testing::runConcurrently(jobs);
+    for (size_t i = 0; i < cases.size(); ++i) {
+        SCOPED_TRACE(cases[i].first);
+        EXPECT_EQ(results[i].status, 2);
+        EXPECT_THAT(results[i].out, ::testing::StartsWith(cases[i].second));
+    }
 }
 
 TEST(Cli, BadOptionsAreUsageErrors) {
@@ -92,6 +174,26 @@ TEST(Cli, SetOverridesAParameter) {
     const CliResult bad = run("render " + scene + " --set graded.gain=much");
     EXPECT_EQ(bad.status, 1);
     EXPECT_THAT(bad.out, HasSubstr("--set graded.gain"));
+}
+
+TEST(Cli, NodesPrintsTheTypesNamed) {
+    const std::vector<CliResult> r = filmcomp::testing::runConcurrently(
+        {stdoutOnly("nodes Defocus"), stdoutOnly("nodes Write Read --names"), stdoutOnly("nodes --names"),
+         job(std::filesystem::current_path(), "nodes defocus"), job(std::filesystem::current_path(), "nodes Defocus Blur")});
+    EXPECT_EQ(r[0].status, 0);
+    EXPECT_EQ(unindentedLines(r[0].out), std::vector<std::string>{"Defocus"});
+    EXPECT_THAT(r[0].out, HasSubstr("    depth_channel "));
+    EXPECT_EQ(r[1].out, "Write\nRead\n");
+    std::string names;
+    for (const filmcomp::NodeType& t : filmcomp::NodeRegistry::builtin().types()) names += t.name + "\n";
+    EXPECT_EQ(r[2].out, names);
+    // An unknown type: one line naming it and the types there are, with the spelling meant.
+    EXPECT_EQ(r[3].status, 1);
+    EXPECT_THAT(r[3].out, ::testing::StartsWith("filmcomp: error: nodes: no node type 'defocus' (did you mean Defocus?); "
+                                               "the types are Read, Write, "));
+    EXPECT_EQ(std::count(r[3].out.begin(), r[3].out.end(), '\n'), 1);
+    EXPECT_EQ(r[4].status, 1);
+    EXPECT_THAT(r[4].out, HasSubstr("no node type 'Blur'; the types are Read, "));
 }
 
 // What render would refuse to write, validate refuses too, with the same line: pointing at the

@@ -36,30 +36,9 @@ extern char** environ;
 
 namespace filmcomp {
 
-const char* const kFarmUsage = R"(
-  filmcomp farm submit SCENE [--frames LIST] [--chunk N] [--max-parallel N] [--partition P]
-                             [--log-dir DIR] [--wait] [render options for every task]
-  filmcomp farm status JOBID
-
-farm options (Slurm; scripts/slurm_local.sh starts a one-machine cluster):
-  --frames LIST     frames to render (default: the scene's settings.frames):
-                    1001-1100, 1-10x2, 1,5,9, 1001-1010,1020
-  --chunk N         frames per array task, in the order written (default 10)
-  --max-parallel N  at most N tasks running at once
-  --partition P     Slurm partition (default: the cluster's default one)
-  --log-dir DIR     where task logs (NAME_JOBID_TASK.log) and the batch script go
-                    (default: filmcomp-farm/ beside the scene file; compute nodes must see it)
-  --wait            wait for the job to end; exit 1 if any task failed, naming its log
-  --set ID.KEY=VAL, --var NAME=VALUE, --missing-frames MODE, --threads N, --tile-size N
-                    passed on to every task's render
-  Each task runs `filmcomp render SCENE --frames CHUNK --skip-existing --progress lines`, so
-  submitting again renders only the frames whose outputs are missing. submit prints the job id.
-)";
-
 namespace {
 
 constexpr int kExitError = 1;
-constexpr int kExitUsage = 2;
 
 // The batch script every task runs. It holds no paths or values of its own: its arguments are
 // each task's frame list, "--", then the render command, which it runs with its task's list.
@@ -425,48 +404,42 @@ struct SubmitOptions {
     std::vector<std::string> renderArgs;  // passed on to every task's render
 };
 
-long parseWhole(const std::string& flag, const std::string& text, long lo, long hi) {
-    char* end = nullptr;
-    errno = 0;
-    const long v = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end || errno || v < lo || v > hi)
-        throw UsageError(flag + " expects a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                         ", got '" + text + "'");
-    return v;
-}
-
-SubmitOptions parseSubmit(int argc, char** argv) {
+SubmitOptions parseSubmit(const cli::Command& command, const std::vector<std::string>& args) {
     SubmitOptions o;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
         auto next = [&]() -> std::string {
-            if (i + 1 >= argc) throw UsageError(a + " needs a value");
-            return argv[++i];
+            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+            return args[++i];
         };
-        auto passOn = [&](const std::string& value) { o.renderArgs.insert(o.renderArgs.end(), {a, value}); };
+        if (a.empty() || a[0] != '-') {
+            if (!o.scene.empty()) throw UsageError("unexpected argument '" + a + "'");
+            o.scene = a;
+            continue;
+        }
+        const std::string& flag = cli::optionOf(command, a).name();
+        auto passOn = [&](const std::string& value) { o.renderArgs.insert(o.renderArgs.end(), {flag, value}); };
         // Read as render reads them, so a task never fails on what submit could see; each task
         // gets its own --frames.
         const auto sceneValue = [&] {
             const std::string value = next();
-            if (a != "--frames") passOn(value);
+            if (flag != "--frames") passOn(value);
             return value;
         };
-        if (readSceneOption(a, sceneValue, o.load)) continue;
-        if (a == "--chunk") o.chunk = size_t(parseWhole(a, next(), 1, long(kMaxFrames)));
-        else if (a == "--max-parallel") o.maxParallel = int(parseWhole(a, next(), 1, 100000));
-        else if (a == "--partition") {
+        if (readSceneOption(flag, sceneValue, o.load)) continue;
+        if (flag == "--chunk") o.chunk = size_t(parseWhole(flag, next(), 1, long(kMaxFrames)));
+        else if (flag == "--max-parallel") o.maxParallel = int(parseWhole(flag, next(), 1, 100000));
+        else if (flag == "--partition") {
             o.partition = next();
             if (o.partition.empty()) throw UsageError("--partition needs a partition name");
         }
-        else if (a == "--log-dir") o.logDir = next();
-        else if (a == "--wait") o.wait = true;
-        else if (a == "--threads") passOn(std::to_string(parseWhole(a, next(), 0, 1024)));
-        else if (a == "--tile-size") passOn(std::to_string(parseWhole(a, next(), 8, 4096)));
-        else if (!a.empty() && a[0] == '-') throw UsageError("farm submit: unknown option '" + a + "'");
-        else if (o.scene.empty()) o.scene = a;
-        else throw UsageError("farm submit: unexpected argument '" + a + "'");
+        else if (flag == "--log-dir") o.logDir = next();
+        else if (flag == "--wait") o.wait = true;
+        else if (flag == "--threads") passOn(std::to_string(parseWhole(flag, next(), 0, 1024)));
+        else if (flag == "--tile-size") passOn(std::to_string(parseWhole(flag, next(), 8, 4096)));
+        else throw std::logic_error("farm submit lists " + flag + " but does not read it");
     }
-    if (o.scene.empty()) throw UsageError("farm submit needs a scene file");
+    if (o.scene.empty()) throw UsageError("needs a scene file");
     return o;
 }
 
@@ -565,12 +538,14 @@ int submit(const SubmitOptions& o) {
     return failures ? kExitError : 0;
 }
 
-int status(int argc, char** argv) {
-    if (argc < 2) throw UsageError("farm status needs a job id");
-    if (argc > 2) throw UsageError("farm status: unexpected argument '" + std::string(argv[2]) + "'");
-    const std::string jobId = argv[1];
+}  // namespace
+
+int farmStatus(const std::vector<std::string>& args) {
+    if (args.empty()) throw UsageError("needs a job id");
+    if (args.size() > 1) throw UsageError("unexpected argument '" + args[1] + "'");
+    const std::string& jobId = args[0];
     if (jobId.empty() || !std::all_of(jobId.begin(), jobId.end(), ::isdigit))
-        throw UsageError("farm status expects a job id (a number), got '" + jobId + "'");
+        throw UsageError("expects a job id (a number), got '" + jobId + "'");
     slurmProgram("squeue");
     std::optional<Job> job = queryJob(jobId);
     if (!job) throw Error("job " + jobId + ": not in Slurm's queue (unknown, or ended longer ago than its MinJobAge)");
@@ -578,26 +553,8 @@ int status(int argc, char** argv) {
     return 0;
 }
 
-}  // namespace
-
-int farmCommand(int argc, char** argv) {
-    const std::string command = argc > 0 ? argv[0] : "";
-    if (command == "--help" || command == "-h" || command == "help") {
-        std::cout << "usage:" << kFarmUsage;
-        return 0;
-    }
-    try {
-        if (command == "submit") return submit(parseSubmit(argc, argv));
-        if (command == "status") return status(argc, argv);
-        throw UsageError(command.empty() ? "farm needs a command: submit or status"
-                                         : "farm: unknown command '" + command + "' (submit or status)");
-    } catch (const UsageError& e) {
-        std::cerr << "filmcomp: " << e.what() << "\n\nusage:" << kFarmUsage;
-        return kExitUsage;
-    } catch (const std::exception& e) {
-        std::cerr << "filmcomp: error: " << oneLine(e.what()) << "\n";
-        return kExitError;
-    }
+int farmSubmit(const cli::Command& command, const std::vector<std::string>& args) {
+    return submit(parseSubmit(command, args));
 }
 
 }  // namespace filmcomp

@@ -5,8 +5,10 @@
 #include <filmcomp/frames.h>
 #include <filmcomp/output_file.h>
 #include <filmcomp/scene.h>
+#include <filmcomp/version.h>
 
 #include "engine/cli/shot_frames.h"
+#include "engine/cli/usage.h"
 #include "engine/progress_display.h"
 #include "nodes/output_path.h"
 
@@ -14,6 +16,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -25,6 +28,7 @@
 #include <sstream>
 
 using namespace filmcomp;
+using filmcomp::cli::Command;
 using filmcomp::cli::ProgressMode;
 using filmcomp::cli::ShotProgress;
 
@@ -33,79 +37,40 @@ namespace {
 constexpr int kExitError = 1;
 constexpr int kExitUsage = 2;
 
-const char* kUsage = R"(filmcomp - photographic depth-of-field compositor
-
-usage:
-  filmcomp render SCENE [--frames LIST] [--skip-existing] [--missing-frames error|black|hold]
-                        [--threads N] [--tile-size N] [--stats FILE.json] [--set ID.KEY=VALUE ...]
-                        [--var NAME=VALUE ...] [--progress bar|lines|none] [--timestamp] [--quiet] [-v]
-  filmcomp validate SCENE [--frames LIST] [--set ID.KEY=VALUE ...] [--var NAME=VALUE ...]
-  filmcomp graph SCENE          Graphviz dot of the scene on stdout
-  filmcomp nodes                every node type with its parameters and defaults
-  filmcomp --help
-
-render options:
-  --frames LIST     the frames of a shot: 1001-1100, 1-10x2 (every 2nd), 1,5,9, 1001-1010,1020
-                    (default: the scene's settings.frames; none renders a still)
-  --skip-existing   render only the frames whose outputs are missing (resuming a shot)
-  --missing-frames  what a Read of a sequence gives for a missing frame: error (default), black,
-                    or hold (the nearest earlier frame on disk)
-  --var NAME=VALUE  ${NAME} in the scene's strings expands to VALUE (else to the environment's NAME)
-  --progress MODE   bar (default on a terminal), lines (one line per frame, the default otherwise:
-                    farm logs), none
-  --threads N       worker threads (0 = all cores; default: the scene's settings.threads)
-  --tile-size N     tile edge in pixels (default: the scene's settings.tile_size, else 128)
-  --stats FILE      write per-node statistics as JSON, of every frame (never over the scene or a file it
-                    reads or writes; a frame pattern such as #### gives one file per frame)
-  --set ID.KEY=VAL  override a node parameter (VAL is YAML, e.g. --set blur.size=24)
-  --timestamp       put the write time in EXR and TIFF headers (left out by default, so one
-                    scene always gives byte-identical files)
-  --quiet           no progress bar and no "wrote" lines; warnings and errors still show
-  -v                print what each node decided (e.g. effects skipped as nil)
-
-exit status: 0 success, 1 scene or render error, 2 command-line misuse
-)";
-
 struct Options {
-    std::string command, scene, statsFile, progress;
+    std::string scene, statsFile, progress;
     int threads = -1, tileSize = -1;
     bool quiet = false, verbose = false, timestamp = false, skipExisting = false;
     LoadOptions load;  // --set, --var, --frames, --missing-frames
 };
 
-int parseCount(const std::string& flag, const char* text, int lo, int hi) {
-    char* end = nullptr;
-    long v = std::strtol(text, &end, 10);
-    if (!*text || *end || v < lo || v > hi)
-        throw UsageError(flag + " expects a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
-                         ", got '" + text + "'");
-    return int(v);
-}
-
-Options parseArgs(int argc, char** argv) {
+// The options of render, validate and graph; each takes those its usage lists.
+Options parseArgs(const Command& command, const std::vector<std::string>& args) {
     Options o;
-    if (argc < 2) throw UsageError("missing command");
-    o.command = argv[1];
-    for (int i = 2; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto next = [&]() -> const char* {
-            if (i + 1 >= argc) throw UsageError(a + " needs a value");
-            return argv[++i];
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        if (a.empty() || a[0] != '-') {
+            if (!o.scene.empty()) throw UsageError("unexpected argument '" + a + "'");
+            o.scene = a;
+            continue;
+        }
+        const std::string& flag = cli::optionOf(command, a).name();
+        auto next = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+            return args[++i];
         };
-        if (readSceneOption(a, next, o.load)) continue;
-        if (a == "--threads") o.threads = parseCount(a, next(), 0, 1024);
-        else if (a == "--tile-size") o.tileSize = parseCount(a, next(), 8, 4096);
-        else if (a == "--stats") o.statsFile = next();
-        else if (a == "--progress") o.progress = next();
-        else if (a == "--skip-existing") o.skipExisting = true;
-        else if (a == "--quiet" || a == "-q") o.quiet = true;
-        else if (a == "--timestamp") o.timestamp = true;
-        else if (a == "-v" || a == "--verbose") o.verbose = true;
-        else if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "'");
-        else if (o.scene.empty()) o.scene = a;
-        else throw UsageError("unexpected argument '" + a + "'");
+        if (readSceneOption(flag, next, o.load)) continue;
+        if (flag == "--threads") o.threads = int(parseWhole(flag, next(), 0, 1024));
+        else if (flag == "--tile-size") o.tileSize = int(parseWhole(flag, next(), 8, 4096));
+        else if (flag == "--stats") o.statsFile = next();
+        else if (flag == "--progress") o.progress = next();
+        else if (flag == "--skip-existing") o.skipExisting = true;
+        else if (flag == "--quiet") o.quiet = true;
+        else if (flag == "--timestamp") o.timestamp = true;
+        else if (flag == "--verbose") o.verbose = true;
+        else throw std::logic_error(command.name + " lists " + flag + " but does not read it");
     }
-    if (o.command != "nodes" && o.scene.empty()) throw UsageError(o.command + " needs a scene file");
+    if (o.scene.empty()) throw UsageError("needs a scene file");
     return o;
 }
 
@@ -328,10 +293,45 @@ std::string valuesText(const ParamSpec& p) {
     return text;
 }
 
-int listNodes() {
-    for (const NodeType& t : NodeRegistry::builtin().types()) {
-        std::cout << t.name << "\n    " << t.doc << "\n";
-        for (const ParamSpec& p : t.params) {
+// The types `names` asks for, in that order (every type when none). A name that is no type is an
+// Error listing the types, with the one it spells in other letter case, if any.
+std::vector<const NodeType*> selectTypes(const std::vector<std::string>& names) {
+    const std::vector<NodeType>& all = NodeRegistry::builtin().types();
+    std::vector<const NodeType*> selected;
+    if (names.empty())
+        for (const NodeType& t : all) selected.push_back(&t);
+    auto lower = [](std::string text) {
+        for (char& c : text) c = char(std::tolower(static_cast<unsigned char>(c)));
+        return text;
+    };
+    for (const std::string& name : names) {
+        if (const NodeType* t = NodeRegistry::builtin().find(name)) {
+            selected.push_back(t);
+            continue;
+        }
+        std::string hint;
+        std::vector<std::string> known;
+        for (const NodeType& t : all) {
+            known.push_back(t.name);
+            if (lower(t.name) == lower(name)) hint = " (did you mean " + t.name + "?)";
+        }
+        throw Error("nodes: no node type '" + name + "'" + hint + "; the types are " + listed(known));
+    }
+    return selected;
+}
+
+int listNodes(const Command& command, const std::vector<std::string>& args) {
+    std::vector<std::string> names;
+    bool namesOnly = false;
+    for (const std::string& a : args) {
+        if (a.empty() || a[0] != '-') names.push_back(a);
+        else if (cli::optionOf(command, a).name() == "--names") namesOnly = true;
+    }
+    for (const NodeType* t : selectTypes(names)) {
+        std::cout << t->name << "\n";
+        if (namesOnly) continue;
+        std::cout << "    " << t->doc << "\n";
+        for (const ParamSpec& p : t->params) {
             std::cout << "    " << std::left << std::setw(16) << p.name << std::setw(9) << kindName(p.kind);
             std::cout << (p.required ? "required" : "default " + defaultText(p));
             if (!valuesText(p).empty()) std::cout << ", " << valuesText(p);
@@ -342,51 +342,96 @@ int listNodes() {
     return 0;
 }
 
+// Beyond parsing: every frame's graph, and every node's image description at each frame (the
+// Writes' too: their formats, channels and folders), so missing files, channel mismatches and
+// outputs that cannot be written are found without rendering.
+int validate(const Options& o) {
+    Scene scene = loadScene(o.scene, o.load);
+    Engine engine(scene.graph, renderOptions(o, scene));
+    for (const FrameOutputs& job : shotOutputs(scene)) {
+        if (job.frame) engine.setFrame(*job.frame);
+        const Graph& g = engine.graph();
+        for (size_t i = 0; i < g.size(); ++i) engine.info(g.entry(i).decl.id);
+    }
+    std::cout << o.scene << ": ok\n";
+    return 0;
+}
+
+// The arguments of a command that takes no options; UsageError for an option.
+const std::vector<std::string>& operands(const Command& command, const std::vector<std::string>& args) {
+    for (const std::string& a : args)
+        if (!a.empty() && a[0] == '-') cli::optionOf(command, a);
+    return args;
+}
+
+int help(const Command& command, const std::vector<std::string>& args) {
+    std::string topic;
+    for (const std::string& word : operands(command, args)) topic += (topic.empty() ? "" : " ") + word;
+    if (topic.empty()) {
+        std::cout << cli::overview();
+        return 0;
+    }
+    const std::optional<std::string> text = cli::usageOf(topic);
+    if (!text) throw UsageError("no command '" + topic + "'");
+    std::cout << *text;
+    return 0;
+}
+
+int run(const Command& command, const std::vector<std::string>& args) {
+    const std::string& name = command.name;
+    if (name == "help") return help(command, args);
+    if (name == "version") {
+        if (!operands(command, args).empty()) throw UsageError("unexpected argument '" + args.front() + "'");
+        std::cout << "filmcomp " << version() << "\n";
+        return 0;
+    }
+    if (name == "nodes") return listNodes(command, args);
+    if (name == "farm submit") return farmSubmit(command, args);
+    if (name == "farm status") return farmStatus(operands(command, args));
+    const Options o = parseArgs(command, args);
+    if (name == "validate") return validate(o);
+    if (name == "graph") return graphviz(o);
+    // Ctrl-C or a farm's kill stops the render, which leaves no half-written output behind.
+    // Never destroyed: the handlers may run while the program ends.
+    static CancelToken* const token = new CancelToken;
+    cancelOnSignal(*token);
+    return render(o, std::shared_ptr<const CancelToken>(token, [](const CancelToken*) {}));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
-                      std::strcmp(argv[1], "help") == 0)) {
-        std::cout << kUsage << "\nfarm:" << kFarmUsage;
-        return 0;
-    }
-    if (argc >= 2 && std::strcmp(argv[1], "farm") == 0) return farmCommand(argc - 2, argv + 2);
-    Options o;
+    const std::vector<std::string> args(argv + 1, argv + argc);
+    std::string topic;  // the command (or group: farm) whose usage a misuse is shown; "" = all
     try {
-        o = parseArgs(argc, argv);
-        if (o.command != "render" && o.command != "validate" && o.command != "graph" && o.command != "nodes")
-            throw UsageError("unknown command '" + o.command + "'");
-    } catch (const UsageError& e) {
-        std::cerr << "filmcomp: " << e.what() << "\n\n" << kUsage;
-        return kExitUsage;
-    } catch (const Error& e) {
-        std::cerr << "filmcomp: error: " << oneLine(e.what()) << "\n";  // e.g. --frames 10-1
-        return kExitError;
-    }
-    try {
-        if (o.command == "render") {
-            // Ctrl-C or a farm's kill stops the render, which leaves no half-written output behind.
-            // Never destroyed: the handlers may run while the program ends.
-            static CancelToken* const token = new CancelToken;
-            cancelOnSignal(*token);
-            return render(o, std::shared_ptr<const CancelToken>(token, [](const CancelToken*) {}));
-        }
-        if (o.command == "validate") {
-            // Beyond parsing: every frame's graph, and every node's image description at each
-            // frame (the Writes' too: their formats, channels and folders), so missing files,
-            // channel mismatches and outputs that cannot be written are found without rendering.
-            Scene scene = loadScene(o.scene, o.load);
-            Engine engine(scene.graph, renderOptions(o, scene));
-            for (const FrameOutputs& job : shotOutputs(scene)) {
-                if (job.frame) engine.setFrame(*job.frame);
-                const Graph& g = engine.graph();
-                for (size_t i = 0; i < g.size(); ++i) engine.info(g.entry(i).decl.id);
+        if (args.empty()) throw UsageError("missing command");
+        std::string name = cli::isHelpFlag(args[0]) ? "help" : args[0] == "--version" ? "version" : args[0];
+        size_t words = 1;  // in the command's name
+        if (name == "farm") {
+            topic = name;
+            if (args.size() < 2) throw UsageError("needs a command: submit or status");
+            if (cli::isHelpFlag(args[1])) {
+                std::cout << *cli::usageOf(topic);
+                return 0;
             }
-            std::cout << o.scene << ": ok\n";
+            name += " " + args[1];
+            words = 2;
+        }
+        const Command* command = cli::findCommand(name);
+        if (!command) throw UsageError("unknown command '" + args[words - 1] + "'");
+        topic = command->name;
+        const std::vector<std::string> rest(args.begin() + long(words), args.end());
+        // Asked for anywhere among the arguments, help wins over whatever else is wrong with them:
+        // whoever asks does not know the rest yet.
+        if (std::any_of(rest.begin(), rest.end(), cli::isHelpFlag)) {
+            std::cout << *cli::usageOf(topic);
             return 0;
         }
-        if (o.command == "graph") return graphviz(o);
-        return listNodes();
+        return run(*command, rest);
+    } catch (const UsageError& e) {
+        std::cerr << "filmcomp: " << (topic.empty() ? "" : topic + ": ") << e.what() << "\n\n"
+                  << (topic.empty() ? cli::overview() : *cli::usageOf(topic));
+        return kExitUsage;
     } catch (const Cancelled&) {
         const int signal = cancellingSignal();
         std::cerr << "filmcomp: render cancelled by " << (signal ? strsignal(signal) : "request") << "\n";

@@ -1,6 +1,8 @@
 #include "engine/cli/shot_frames.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 
 namespace filmcomp {
@@ -34,6 +36,16 @@ bool readSceneOption(const std::string& flag, const std::function<std::string()>
         throw Error(flag + " " + text + ": " + e.message());
     }
     return true;
+}
+
+long parseWhole(const std::string& flag, const std::string& text, long lo, long hi) {
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end || errno || v < lo || v > hi)
+        throw UsageError(flag + " expects a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                         ", got '" + text + "'");
+    return v;
 }
 
 std::vector<FrameOutputs> shotOutputs(const Scene& scene, const CancelToken* cancel,

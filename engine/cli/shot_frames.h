@@ -27,6 +27,9 @@ std::string oneLine(const std::string& text);
 // (Error, exit status 1), as it is in a scene's settings.
 bool readSceneOption(const std::string& flag, const std::function<std::string()>& value, LoadOptions& options);
 
+// The whole number `text` given to `flag`, from `lo` to `hi`; else UsageError.
+long parseWhole(const std::string& flag, const std::string& text, long lo, long hi);
+
 struct FrameOutputs {
     std::optional<int> frame;  // none: the scene is a still
     std::vector<std::string> files;

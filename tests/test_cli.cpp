@@ -196,6 +196,21 @@ TEST(Cli, NodesPrintsTheTypesNamed) {
     EXPECT_THAT(r[4].out, HasSubstr("no node type 'Blur'; the types are Read, "));
 }
 
+// Labels are Graphviz's escString: \n breaks a line, and quotes and backslashes in ids and file
+// names are escaped so that they show as written.
+TEST(Cli, GraphIsValidDot) {
+    TempDir dir;
+    const std::string scene = writeFile(dir, "s.yaml",
+                                        "filmcomp: 1\nnodes:\n"
+                                        "  - {id: 'pl\"ate\\', type: Checkerboard, size: [8, 8]}\n"
+                                        "  - {id: out, type: Write, in: 'pl\"ate\\', file: 'a\"b\\n.exr'}\n");
+    const CliResult g = run("graph " + scene);
+    ASSERT_EQ(g.status, 0) << g.out;
+    EXPECT_THAT(g.out, HasSubstr(R"(  "pl\"ate\\" [label="pl\"ate\\\nCheckerboard"];)"));
+    EXPECT_THAT(g.out, HasSubstr(R"(  "out" [label="out\nWrite\na\"b\\n.exr"];)"));
+    EXPECT_THAT(g.out, HasSubstr(R"(  "pl\"ate\\" -> "out" [label="in"];)"));
+}
+
 // What render would refuse to write, validate refuses too, with the same line: pointing at the
 // Write's file.
 TEST(Cli, ValidateFindsOutputsThatCannotBeWritten) {

@@ -244,21 +244,46 @@ int render(const Options& o, const std::shared_ptr<const CancelToken>& cancel) {
     return 0;
 }
 
+// `lines` as a DOT quoted string: quotes and backslashes escaped, so ids and file names show as
+// written, and the lines joined by \n, where a Graphviz label breaks.
+std::string dotString(const std::vector<std::string>& lines) {
+    std::string out = "\"";
+    for (const std::string& line : lines) {
+        if (&line != &lines.front()) out += "\\n";
+        for (char c : line) {
+            if (c == '"' || c == '\\') out += '\\';
+            out += c == '\n' ? std::string("\\n") : std::string(1, c);
+        }
+    }
+    return out + '"';
+}
+
+// Nodes labelled with their id, type and the files they read or write (those in the scene's
+// folder relative to it, as the scene names them; others as resolved); edges with the input slot
+// they feed.
 int graphviz(const Options& o) {
     Scene scene = loadScene(o.scene, o.load);
     const Graph& g = *scene.graph;
-    std::cout << "digraph filmcomp {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n";
+    const std::filesystem::path sceneFolder = std::filesystem::path(o.scene).parent_path();
+    std::cout << "digraph filmcomp {\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n"
+                 "  edge [fontname=\"Helvetica\"];\n";
     for (size_t i = 0; i < g.size(); ++i) {
         const auto& e = g.entry(i);
-        std::cout << "  " << jsonString(e.decl.id) << " [label=" << jsonString(e.decl.id + "\\n" + e.decl.type) << "];\n";
+        std::vector<std::string> label = {e.decl.id, e.decl.type};
+        for (const auto& files : {e.node->filesRead(), e.node->filesWritten()})
+            for (const std::string& file : files) {
+                const std::filesystem::path inFolder = std::filesystem::path(file).lexically_relative(sceneFolder);
+                label.push_back(!inFolder.empty() && *inFolder.begin() != ".." ? inFolder.string() : file);
+            }
+        std::cout << "  " << dotString({e.decl.id}) << " [label=" << dotString(label) << "];\n";
     }
     for (size_t i = 0; i < g.size(); ++i) {
         const auto& e = g.entry(i);
         const auto slots = e.node->inputSlots();
         for (size_t s = 0; s < e.inputs.size(); ++s)
             if (e.inputs[s] >= 0)
-                std::cout << "  " << jsonString(g.entry(size_t(e.inputs[s])).decl.id) << " -> " << jsonString(e.decl.id)
-                          << " [label=" << jsonString(slots[s]) << "];\n";
+                std::cout << "  " << dotString({g.entry(size_t(e.inputs[s])).decl.id}) << " -> "
+                          << dotString({e.decl.id}) << " [label=" << dotString({slots[s]}) << "];\n";
     }
     std::cout << "}\n";
     return 0;

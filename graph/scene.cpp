@@ -241,24 +241,24 @@ void rejectUnknownKeys(const Value& map, const std::set<std::string>& known, con
                         value.where);
 }
 
-SceneSettings readSettings(const Value* settings) {
+SceneSettings readSettings(const Value& settings) {
     SceneSettings s;
-    if (!settings || settings->isNull()) return s;
-    settings->asMap();
-    rejectUnknownKeys(*settings,
+    if (settings.isNull()) return s;
+    settings.asMap();
+    rejectUnknownKeys(settings,
                       {"tile_size", "threads", "cache_mb", "max_image_pixels", "camera", "frames", "missing_frames"},
                       "settings");
-    if (const Value* v = settings->find("tile_size")) {
+    if (const Value* v = settings.find("tile_size")) {
         s.tileSize = v->asInt();
         if (s.tileSize < 8 || s.tileSize > 4096)
             throw Error("tile_size must be between 8 and 4096, got " + v->canonical(), v->where);
     }
-    if (const Value* v = settings->find("threads")) {
+    if (const Value* v = settings.find("threads")) {
         s.threads = v->asInt();
         if (s.threads < 0 || s.threads > 1024)
             throw Error("threads must be 0 (all cores) to 1024, got " + v->canonical(), v->where);
     }
-    if (const Value* v = settings->find("cache_mb")) {
+    if (const Value* v = settings.find("cache_mb")) {
         s.cacheMegabytes = v->asFiniteNumber();
         // Bounded so that the byte count cannot overflow (1e300 MiB once wrapped to 0).
         constexpr double kMaxCacheMegabytes = 1 << 24;
@@ -267,19 +267,19 @@ SceneSettings readSettings(const Value* settings) {
                             " (16 TiB), got " + v->canonical(),
                         v->where);
     }
-    if (const Value* v = settings->find("max_image_pixels")) {
+    if (const Value* v = settings.find("max_image_pixels")) {
         const double pixels = v->asFiniteNumber();
         // 2^40 pixels (a million by a million) is past any machine's memory: a typo, not a wish.
         if (!(pixels >= 1 && pixels <= double(int64_t(1) << 40) && pixels == std::floor(pixels)))
             throw Error("max_image_pixels must be a whole number from 1 to 2^40, got " + v->canonical(), v->where);
         s.maxImagePixels = int64_t(pixels);
     }
-    if (const Value* v = settings->find("camera")) {
+    if (const Value* v = settings.find("camera")) {
         if (!v->isMap()) throw Error("'camera': expected a map of camera settings, got " + v->describe(), v->where);
         checkCurves(*v);
         s.camera = *v;
     }
-    if (const Value* v = settings->find("frames")) {
+    if (const Value* v = settings.find("frames")) {
         // `frames: 1001` is one frame; a list is text: `frames: 1001-1100`.
         if (!v->isString() && !v->isNumber())
             throw Error("'frames': expected a frame list such as 1001-1100, got " + v->describe(), v->where);
@@ -289,7 +289,7 @@ SceneSettings readSettings(const Value* settings) {
             throw Error("'frames': " + e.message(), v->where);
         }
     }
-    if (const Value* v = settings->find("missing_frames")) {
+    if (const Value* v = settings.find("missing_frames")) {
         if (!v->isString()) throw Error("'missing_frames': expected error, black or hold, got " + v->describe(), v->where);
         try {
             s.missingFrames = parseMissingFrames(v->asString());
@@ -352,28 +352,59 @@ void setPath(Value::Map& map, const std::vector<std::string>& path, size_t i, Va
     entry->second.where = where;
 }
 
+// `--set settings.KEY=VALUE` sets the scene's settings, not a node's parameters.
+const char* const kSettingsId = "settings";
+
+// Puts the value of `--set ID.KEY=VALUE` at KEY of `map` ("curve.gamma" reaches into the map held
+// by "curve").
+void applyOverride(Value::Map& map, const ParamOverride& o, const std::map<std::string, std::string>& variables) {
+    // Errors caused by the value name the argument that gave it, not a place in the scene:
+    // "--set ID.KEY=VALUE" for the value itself (shortened: it may be long), "--set ID.KEY"
+    // with the column for anything inside it.
+    const std::string origin = "--set " + o.nodeId + "." + o.key;
+    constexpr size_t kShownValue = 40;
+    const std::string shown =
+        o.valueText.size() <= kShownValue ? o.valueText : o.valueText.substr(0, kShownValue) + "...";
+    Value value = expandVariables(parseYaml(o.valueText, origin, true), variables);
+    value.where = {origin + "=" + shown, 0, 0, true};
+    std::vector<std::string> path;
+    std::istringstream keys(o.key);
+    for (std::string k; std::getline(keys, k, '.');) path.push_back(k);
+    setPath(map, path, 0, std::move(value));
+}
+
 void applyOverrides(std::vector<NodeDecl>& decls, const std::vector<ParamOverride>& overrides,
                     const std::map<std::string, std::string>& variables) {
     for (const ParamOverride& o : overrides) {
         auto decl = std::find_if(decls.begin(), decls.end(), [&](const NodeDecl& d) { return d.id == o.nodeId; });
+        if (o.nodeId == kSettingsId) {
+            if (decl != decls.end())
+                throw Error("--set " + o.nodeId + "." + o.key + ": '" + o.nodeId +
+                            "' names the scene's settings, and also a node (rename the node to --set it)");
+            continue;  // applied by settingsOf()
+        }
         if (decl == decls.end()) throw Error("--set " + o.nodeId + "." + o.key + ": no node '" + o.nodeId + "'");
         if (o.key == "id" || o.key == "type")
             throw Error("--set " + o.nodeId + "." + o.key + ": a node's id and type cannot be overridden");
-        // Errors caused by the value name the argument that gave it, not a place in the scene:
-        // "--set ID.KEY=VALUE" for the value itself (shortened: it may be long), "--set ID.KEY"
-        // with the column for anything inside it.
-        const std::string origin = "--set " + o.nodeId + "." + o.key;
-        constexpr size_t kShownValue = 40;
-        const std::string shown =
-            o.valueText.size() <= kShownValue ? o.valueText : o.valueText.substr(0, kShownValue) + "...";
-        Value value = expandVariables(parseYaml(o.valueText, origin, true), variables);
-        value.where = {origin + "=" + shown, 0, 0, true};
-        // "curve.gamma" reaches into the map held by "curve".
-        std::vector<std::string> path;
-        std::istringstream keys(o.key);
-        for (std::string k; std::getline(keys, k, '.');) path.push_back(k);
-        setPath(decl->params, path, 0, std::move(value));
+        applyOverride(decl->params, o, variables);
     }
+}
+
+// The scene's settings with each `--set settings.KEY=VALUE` put in, so that they are read and
+// checked as if the file gave them.
+Value settingsOf(const Value& root, const LoadOptions& options) {
+    const Value* given = root.find(kSettingsId);
+    Value settings = given ? *given : Value();
+    for (const ParamOverride& o : options.overrides) {
+        if (o.nodeId != kSettingsId) continue;
+        // asMap() of settings that are no map is the file's error, at its settings.
+        Value::Map map = settings.isNull() ? Value::Map{} : settings.asMap();
+        applyOverride(map, o, options.variables);
+        const SourceLocation where = settings.where;
+        settings = Value::map(std::move(map));
+        settings.where = where;
+    }
+    return settings;
 }
 
 }  // namespace
@@ -404,7 +435,8 @@ Scene parseScene(const std::string& yamlText, const std::string& displayName, co
 
     Scene scene;
     scene.path = displayName;
-    scene.settings = readSettings(root.find("settings"));
+    const Value settings = settingsOf(root, options);
+    scene.settings = readSettings(settings);
     if (options.frames) scene.settings.frames = *options.frames;
     if (options.missingFrames) scene.settings.missingFrames = *options.missingFrames;
     std::optional<int> frame;

@@ -109,21 +109,26 @@ struct ThinLens {
     double focalMm = 50, fstop = 2.8, focus = 5, sensorWidthMm = 36;
     double metresPerUnit = 1;  // depth_units
 
+    // A lens dimension, checked where it is given (in the file, or by --set settings.camera.KEY).
+    static double positive(const std::string& key, const Value& v) {
+        const double x = v.asFiniteNumber();
+        if (!(x > 0)) throw Error(key + " must be positive, got " + v.canonical(), v.where);
+        return x;
+    }
+
     static ThinLens fromMap(const Value& camera, double metresPerUnit) {
         ThinLens lens;
         lens.metresPerUnit = metresPerUnit;
         for (const auto& [key, v] : camera.asMap()) {
-            if (key == "focal_length_mm") lens.focalMm = v.asFiniteNumber();
-            else if (key == "fstop") lens.fstop = v.asFiniteNumber();
-            else if (key == "focus_distance") lens.focus = v.asFiniteNumber();
-            else if (key == "sensor_width_mm") lens.sensorWidthMm = v.asFiniteNumber();
+            if (key == "focal_length_mm") lens.focalMm = positive(key, v);
+            else if (key == "fstop") lens.fstop = positive(key, v);
+            else if (key == "focus_distance") lens.focus = positive(key, v);
+            else if (key == "sensor_width_mm") lens.sensorWidthMm = positive(key, v);
             else if (key != "shutter")  // the scene camera's shutter belongs to MotionBlur
                 throw Error("unknown camera key '" + key +
                                 "' (focal_length_mm, fstop, focus_distance, sensor_width_mm)", v.where);
         }
         const double f = lens.focalMm / 1000, d = lens.focus * metresPerUnit;
-        if (!(lens.focalMm > 0) || !(lens.fstop > 0) || !(lens.sensorWidthMm > 0) || !(lens.focus > 0))
-            throw Error("focal_length_mm, fstop, focus_distance and sensor_width_mm must be positive", camera.where);
         if (f >= d)
             throw Error("the focal length (" + std::to_string(f) + " m) must be shorter than the focus distance (" +
                             std::to_string(d) + " m): nothing could be in focus",

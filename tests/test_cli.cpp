@@ -243,6 +243,31 @@ TEST(Cli, ValidateFindsOutputsThatCannotBeWritten) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("out.png")));
 }
 
+// --set settings.KEY overrides what the scene file's settings say, checked the same way.
+TEST(Cli, SetOverridesSettings) {
+    TempDir dir;
+    const std::string scene = writeFile(dir, "s.yaml", kScene);
+    const std::string defocus = writeFile(
+        dir, "d.yaml",
+        "filmcomp: 1\nsettings:\n  camera: {focal_length_mm: 50, fstop: 2, focus_distance: 5, sensor_width_mm: 36}\n"
+        "nodes:\n  - {id: plate, type: Constant, size: [8, 8]}\n"
+        "  - {id: z, type: Constant, size: [8, 8], color: [3]}\n"
+        "  - {id: blur, type: Defocus, in: plate, depth: z, depth_channel: R, camera: scene}\n"
+        "  - {id: out, type: Write, in: blur, file: d.exr}\n");
+    const std::vector<CliResult> r = filmcomp::testing::runConcurrently(
+        {job(dir.path(), "render s.yaml --quiet --set settings.tile_size=16 --set settings.threads=1 --stats stats.json"),
+         job(dir.path(), "validate s.yaml --set settings.threads=-1"),
+         job(dir.path(), "render d.yaml --quiet --set settings.camera.focus_distance=0")});
+    ASSERT_EQ(r[0].status, 0) << r[0].out;
+    // 96 x 64 pixels in tiles of 16: 6 x 4 tiles (one of the default 128).
+    EXPECT_THAT(readFile(dir.file("stats.json")), HasSubstr("\"plate\": {\"tiles\": 24,"));
+    EXPECT_EQ(r[1].status, 1);
+    EXPECT_EQ(r[1].out, "filmcomp: error: --set settings.threads=-1: threads must be 0 (all cores) to 1024, got -1\n");
+    EXPECT_EQ(r[2].status, 1);
+    EXPECT_THAT(r[2].out, HasSubstr("--set settings.camera.focus_distance=0: node 'blur': settings.camera: "
+                                    "focus_distance must be positive, got 0"));
+}
+
 TEST(Cli, ValidateGraphAndNodes) {
     TempDir dir;
     const std::string scene = writeFile(dir, "s.yaml", kScene);

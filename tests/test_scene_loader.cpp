@@ -146,6 +146,41 @@ TEST(SceneLoader, OverrideErrors) {
     }
 }
 
+TEST(SceneLoader, OverrideSetsSettings) {
+    const std::string text = "filmcomp: 1\nsettings:\n  threads: 4\n  camera: {focal_length_mm: 50, fstop: 2.8}\n"
+                             "nodes:\n  - {id: a, type: Checkerboard}\n";
+    filmcomp::LoadOptions options;
+    for (const char* set : {"settings.threads=1", "settings.tile_size=64", "settings.camera.focus_distance=2"})
+        options.overrides.push_back(filmcomp::parseOverride(set));
+    const filmcomp::Scene s = filmcomp::parseScene(text, "test.yaml", "", options);
+    EXPECT_EQ(s.settings.threads, 1);
+    EXPECT_EQ(s.settings.tileSize, 64);
+    // A key of the camera is set; the file's others stay.
+    ASSERT_NE(s.settings.camera.find("focus_distance"), nullptr);
+    EXPECT_EQ(s.settings.camera.find("focus_distance")->asNumber(), 2);
+    EXPECT_EQ(s.settings.camera.find("fstop")->asNumber(), 2.8);
+    // Settings the file does not have at all.
+    const filmcomp::Scene bare = filmcomp::parseScene(scene("  - {id: a, type: Checkerboard}\n"), "test.yaml", "",
+                                                      overriding("settings.cache_mb=16"));
+    EXPECT_EQ(bare.settings.cacheMegabytes, 16);
+}
+
+TEST(SceneLoader, OverriddenSettingsAreCheckedAsTheFileIs) {
+    const std::string text = scene("  - {id: a, type: Checkerboard}\n");
+    EXPECT_EQ(loadError(text, overriding("settings.threads=-1")),
+              "--set settings.threads=-1: threads must be 0 (all cores) to 1024, got -1");
+    EXPECT_THAT(loadError(text, overriding("settings.thread=1")),
+                ::testing::StartsWith("--set settings.thread=1: unknown key 'thread' in settings (accepted: "));
+    EXPECT_THAT(loadError(text, overriding("settings.camera=3")),
+                ::testing::StartsWith("--set settings.camera=3: 'camera': expected a map"));
+    // Settings that are no map are the file's mistake, wherever --set puts a key.
+    EXPECT_THAT(loadError("filmcomp: 1\nsettings: 3\nnodes: []\n", overriding("settings.threads=1")),
+                ::testing::StartsWith("test.yaml:2:11: "));
+    // A node called settings cannot be told from them.
+    EXPECT_THAT(loadError(scene("  - {id: settings, type: Checkerboard}\n"), overriding("settings.threads=1")),
+                HasSubstr("'settings' names the scene's settings, and also a node"));
+}
+
 // "Billion laughs": ten lists of ten aliases of the previous one, 10^9 values from 700 bytes.
 std::string aliasBomb() {
     std::string text = "[&l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]";

@@ -2,6 +2,7 @@
 
 #include <filmcomp/graph.h>
 
+#include "nodes/channels.h"
 #include "nodes/image_file.h"
 #include "nodes/kernels/stain.h"
 #include "nodes/scatter_op.h"
@@ -17,6 +18,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <tuple>
 
 namespace filmcomp::nodes {
 
@@ -178,6 +180,7 @@ public:
           shape_(readAperture(p)),
           apertureKey_(p.value("aperture").canonical() + "|" + apertureVersion_) {
         depthChannel_ = p.has("depth_channel") ? p.string("depth_channel") : "";
+        depthChannelWhere_ = p.where("depth_channel");
         occlusionLayers_ = p.boolean("occlusion") ? p.integer("depth_layers") : 1;
         // Preview's fewer levels are its own default; levels given are kept.
         levels_ = quality() == "preview" && !p.has("levels") ? kPreviewLevels : p.integer("levels");
@@ -248,6 +251,7 @@ public:
                << src.dataWindow;
             fail(os.str());
         }
+        depthOf(src, in[1]);
         return src;
     }
 
@@ -428,22 +432,30 @@ private:
         p.cells.resolve([&](double diameter) { return upTo[size_t(p.bank->levelFor(diameter))]; });
     }
 
+    // Which slot holds depth (1: the depth input, 0: the input itself; -1: the blur is not
+    // depth-driven) and which of its channels is depth. A missing channel is an Error naming
+    // those there are; found by info() already, so `validate` reports it.
+    std::pair<int, int> depthOf(const ImageInfo& src, const ImageInfo* depthInput) const {
+        const bool mapsDepth = curve_ || lens_ || cameraFromScene_;
+        const int slot = depthInput ? 1 : mapsDepth ? 0 : -1;
+        if (slot < 0) return {slot, -1};
+        const ImageInfo& d = depthInput ? *depthInput : src;
+        const std::string wanted = depthChannel_.empty() ? "Z" : depthChannel_;
+        const int index = d.channelIndex(wanted);
+        if (index >= 0) return {slot, index};
+        if (depthChannel_.empty() && slot == 1 && d.channels.size() == 1) return {slot, 0};
+        std::string message = noChannel(slot == 1 ? "the depth input" : "curve/camera given but the input", wanted, d);
+        if (!depthChannel_.empty()) message += ": depth_channel names the one holding depth";
+        else if (slot == 0) message += ": connect depth:, or name the channel holding depth with depth_channel";
+        else if (!d.channels.empty())
+            message += ": name the channel holding depth with depth_channel, e.g. depth_channel: " + d.channels.front();
+        throw Error(message, depthChannelWhere_, id());
+    }
+
     // Which slot holds depth, which channel is depth, what is scattered, whether to normalise.
     void resolveDepthAndChannels(PrepareContext& ctx, DefocusPlan& p) const {
         const ImageInfo& src = ctx.inputInfo(0);
-        const bool mapsDepth = curve_ || p.lens;
-        if (ctx.hasInput(1)) p.depthSlot = 1;
-        else if (mapsDepth) p.depthSlot = 0;
-        if (p.depthSlot >= 0) {
-            const ImageInfo& d = ctx.inputInfo(size_t(p.depthSlot));
-            const std::string wanted = depthChannel_.empty() ? "Z" : depthChannel_;
-            p.depthIndex = d.channelIndex(wanted);
-            if (p.depthIndex < 0 && depthChannel_.empty() && p.depthSlot == 1 && d.channels.size() == 1) p.depthIndex = 0;
-            if (p.depthIndex < 0)
-                fail(p.depthSlot == 1 ? "the depth input has no channel '" + wanted + "'"
-                                      : "curve/camera given but the input has no '" + wanted +
-                                            "' channel (connect depth: or set depth_channel)");
-        }
+        std::tie(p.depthSlot, p.depthIndex) = depthOf(src, ctx.hasInput(1) ? &ctx.inputInfo(1) : nullptr);
         std::vector<std::string> keep{"Z"};
         if (p.depthSlot == 0) keep.push_back(src.channels[size_t(p.depthIndex)]);
         resolveChannels(p, src, keep);
@@ -481,6 +493,7 @@ private:
     ApertureShape shape_;
     std::string apertureKey_;  // what makes shape_, for stainSet()
     std::string depthChannel_;  // "" = Z, or the depth input's only channel
+    SourceLocation depthChannelWhere_;  // of depth_channel, else of the node
     int levels_;
     double size_ = 0;
     std::optional<double> maxSize_;

@@ -1,5 +1,6 @@
 #include "nodes/motion_blur.h"
 
+#include "nodes/channels.h"
 #include "nodes/kernels/segment.h"
 #include "nodes/scatter_op.h"
 
@@ -85,7 +86,8 @@ public:
             p.u = info.channelIndex(vectorChannels_[0]);
             p.v = info.channelIndex(vectorChannels_[1]);
             if (p.u < 0 || p.v < 0)
-                fail("the vectors input has no channels '" + vectorChannels_[0] + "', '" + vectorChannels_[1] + "'");
+                fail(noChannel("the vectors input", vectorChannels_[p.u < 0 ? 0 : 1], info) +
+                     ": vector_channels names the two holding the motion");
             // The reach is the longest path of this frame, and of each cell.
             double longest = 0;
             p.cells = ReachGrid(ctx.inputInfo(0).dataWindow);

@@ -1,5 +1,7 @@
 #include "nodes/shuffle.h"
 
+#include "nodes/channels.h"
+
 namespace filmcomp::nodes {
 
 namespace {
@@ -29,7 +31,7 @@ public:
         out.channels.clear();
         for (const ChannelSource& s : sources_) {
             if (!s.from.empty() && in[0]->channelIndex(s.from) < 0)
-                fail("channel '" + s.name + "': the input has no channel '" + s.from + "'");
+                fail("channel '" + s.name + "': " + noChannel("the input", s.from, *in[0]));
             out.channels.push_back(s.name);
         }
         return out;

@@ -1,5 +1,6 @@
 #include "nodes/write.h"
 
+#include "nodes/channels.h"
 #include "nodes/color_transform.h"
 #include "nodes/output_path.h"
 
@@ -391,21 +392,20 @@ private:
         } else if (channels_.preset == Preset::Named) {
             for (const std::string& name : channels_.names) {
                 const int c = info.channelIndex(name);
-                if (c < 0) failAtChannels("the image has no channel '" + name + "' (it has " + OIIO::Strutil::join(info.channels, ", ") + ")");
+                if (c < 0) failAtChannels(noChannel("the image", name, info));
                 sources.push_back(c);
             }
         } else {
             const ColorChannels colour = ColorChannels::of(info);
             if (colour.color.empty())
                 failAtChannels(cannotWrite(format_.name + " needs colour channels (R, G, B or one grey channel) for " +
-                                           channels_.said + " and the image has none (it has " +
-                                           OIIO::Strutil::join(info.channels, ", ") + ")" +
+                                           channels_.said + " and the image has none " + channelsItHas(info) +
                                            (format_.layouts.empty() ? "; write them with channels: all" : "")));
             sources = colour.color;
             if (channels_.preset == Preset::Rgba) {
                 if (colour.alpha < 0)
-                    failAtChannels("channels: rgba, but the image has no alpha channel A (it has " +
-                                   OIIO::Strutil::join(info.channels, ", ") + "); use channels: rgb");
+                    failAtChannels("channels: rgba, but the image has no alpha channel A " + channelsItHas(info) +
+                                   "; use channels: rgb");
                 sources.push_back(colour.alpha);
             }
         }

@@ -243,6 +243,27 @@ TEST(Cli, ValidateFindsOutputsThatCannotBeWritten) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("out.png")));
 }
 
+// A depth image without the channel named is reported by validate, listing the channels it has.
+TEST(Cli, MissingDepthChannelListsTheChannels) {
+    TempDir dir;
+    const std::string scene = writeFile(dir, "s.yaml",
+                                        "filmcomp: 1\nnodes:\n  - {id: plate, type: Constant, size: [8, 8]}\n"
+                                        "  - {id: z, type: Constant, size: [8, 8], color: [3, 3, 3]}\n"
+                                        "  - {id: blur, type: Defocus, in: plate, depth: z,\n"
+                                        "     camera: {focal_length_mm: 50, fstop: 2, focus_distance: 5, sensor_width_mm: 36}}\n"
+                                        "  - {id: out, type: Write, in: blur, file: out.exr}\n");
+    const std::vector<CliResult> r = filmcomp::testing::runConcurrently(
+        {job(dir.path(), "validate s.yaml"), job(dir.path(), "validate s.yaml --set blur.depth_channel=Q"),
+         job(dir.path(), "validate s.yaml --set blur.depth_channel=G")});
+    EXPECT_EQ(r[0].status, 1);
+    EXPECT_THAT(r[0].out, HasSubstr("s.yaml:5:5: node 'blur': the depth input has no channel 'Z' (it has R, G, B, A): "
+                                    "name the channel holding depth with depth_channel, e.g. depth_channel: R"));
+    EXPECT_EQ(r[1].status, 1);
+    EXPECT_THAT(r[1].out, HasSubstr("--set blur.depth_channel=Q: node 'blur': the depth input has no channel 'Q' (it "
+                                    "has R, G, B, A): depth_channel names the one holding depth"));
+    EXPECT_EQ(r[2].status, 0) << r[2].out;
+}
+
 // --set settings.KEY overrides what the scene file's settings say, checked the same way.
 TEST(Cli, SetOverridesSettings) {
     TempDir dir;

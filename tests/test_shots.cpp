@@ -354,7 +354,8 @@ TEST(ShotsCli, ValidateChecksEveryFrame) {
                                             "filmcomp: 1\nsettings: {frames: 1-2}\nnodes:\n"
                                             "  - {id: plate, type: Checkerboard, size: [16, 16]}\n"
                                             "  - {id: z, type: Checkerboard, size: [{keys: [[1, 16], [2, 8]]}, 16]}\n"
-                                            "  - {id: blur, type: Defocus, in: plate, depth: z, curve: {points: [[0, 1], [1, 3]]}}\n");
+                                            "  - {id: blur, type: Defocus, in: plate, depth: z, depth_channel: R,\n"
+                                            "     curve: {points: [[0, 1], [1, 3]]}}\n");
     const CliResult later = shot.run("validate " + shrinking);
     EXPECT_EQ(later.status, 1) << later.out;
     EXPECT_THAT(later.out, HasSubstr("does not cover"));

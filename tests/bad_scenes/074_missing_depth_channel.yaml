@@ -1,4 +1,4 @@
-# expect: node 'blur': curve/camera given but the input has no 'Z' channel
+# expect: node 'blur': curve/camera given but the input has no channel 'Z' (it has R, G, B, film.L): connect depth:
 # at: 7:5
 filmcomp: 1
 nodes:

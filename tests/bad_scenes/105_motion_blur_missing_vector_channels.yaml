@@ -1,4 +1,4 @@
-# expect: node 'm': the vectors input has no channels 'u', 'v'
+# expect: node 'm': the vectors input has no channel 'u' (it has R, G, B): vector_channels names
 # at: 6:5
 filmcomp: 1
 nodes:

@@ -110,6 +110,8 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/filmcomp DESTINATION ${CMAKE_INS
         FILES_MATCHING PATTERN "*.h")
 install(FILES ${PROJECT_BINARY_DIR}/include/filmcomp/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/filmcomp)
 install(FILES ${PROJECT_SOURCE_DIR}/nodes/ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/filmcomp/ocio)
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/filmcomp-completion.bash
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME filmcomp)
 
 set(FILMCOMP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/filmcomp)
 install(EXPORT filmcompTargets NAMESPACE filmcomp:: DESTINATION ${FILMCOMP_CMAKE_DIR})

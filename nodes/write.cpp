@@ -1,5 +1,6 @@
 #include "nodes/write.h"
 
+#include "nodes/channels.h"
 #include "nodes/color_transform.h"
 
 #include <filmcomp/output_file.h>
@@ -228,6 +229,7 @@ public:
     explicit WriteNode(const NodeParams& params)
         : Node(params.decl()),
           path_(params.path("file")),
+          fileWhere_(params.where("file")),
           format_(params.at("file", [&]() -> const FileFormat& { return formatOf(path_); })),
           bits_(bitsParam(params)),
           compression_(params.string("compression")),
@@ -248,8 +250,12 @@ public:
                                       "the view's colour space), not both");
     }
 
-    // The layout and colour plan are checked here too, so `validate` finds what `render` would.
+    // Whether the file can be written there, the layout and the colour plan are checked here
+    // too, so `validate` finds what `render` would (a render describes its outputs before it
+    // computes any pixel).
     ImageInfo info(const std::vector<const ImageInfo*>& inputs) const override {
+        if (const std::string why = whyCannotWrite(path_.string()); !why.empty())
+            throw Error(cannotWrite(why), fileWhere_, id());
         fileLayout(*inputs[0]);
         fileColor(*inputs[0]);
         return *inputs[0];
@@ -385,21 +391,20 @@ private:
         } else if (channels_.preset == Preset::Named) {
             for (const std::string& name : channels_.names) {
                 const int c = info.channelIndex(name);
-                if (c < 0) failAtChannels("the image has no channel '" + name + "' (it has " + OIIO::Strutil::join(info.channels, ", ") + ")");
+                if (c < 0) failAtChannels(noChannel("the image", name, info));
                 sources.push_back(c);
             }
         } else {
             const ColorChannels colour = ColorChannels::of(info);
             if (colour.color.empty())
                 failAtChannels(cannotWrite(format_.name + " needs colour channels (R, G, B or one grey channel) for " +
-                                           channels_.said + " and the image has none (it has " +
-                                           OIIO::Strutil::join(info.channels, ", ") + ")" +
+                                           channels_.said + " and the image has none " + channelsItHas(info) +
                                            (format_.layouts.empty() ? "; write them with channels: all" : "")));
             sources = colour.color;
             if (channels_.preset == Preset::Rgba) {
                 if (colour.alpha < 0)
-                    failAtChannels("channels: rgba, but the image has no alpha channel A (it has " +
-                                   OIIO::Strutil::join(info.channels, ", ") + "); use channels: rgb");
+                    failAtChannels("channels: rgba, but the image has no alpha channel A " + channelsItHas(info) +
+                                   "; use channels: rgb");
                 sources.push_back(colour.alpha);
             }
         }
@@ -601,6 +606,7 @@ private:
     }
 
     fs::path path_;
+    SourceLocation fileWhere_;
     const FileFormat& format_;
     Bits bits_;
     std::string compression_;

@@ -3,6 +3,7 @@
 // renamed over it once complete: a failed or interrupted write never leaves a half file behind
 // and never destroys the previous one.
 #include <filmcomp/api.h>
+
 #include <cstdio>
 #include <string>
 
@@ -50,6 +51,13 @@ private:
 };
 
 // `contents` into `target` through a TemporaryOutput; throws Error naming the target.
+// Why `target` could not be written as TemporaryOutput writes it (the folders it lacks created,
+// a file made beside it, then renamed over it), e.g. "Is a directory"; "" when nothing in the way
+// shows. Looks only: creates and changes nothing, so `validate` reports what `render` would, and
+// a render fails before it computes anything. What only trying shows (a full disk, a file system
+// that refuses the name) is still TemporaryOutput's to report.
+FILMCOMP_API std::string whyCannotWrite(const std::string& target);
+
 FILMCOMP_API void writeFileAtomically(const std::string& target, const std::string& contents);
 
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that remove every TemporaryOutput still in

@@ -8,6 +8,7 @@ run from the moved prefix too, and the Python module's Defocus of a numpy array 
 example's pixels bit for bit. Also: a parent project can add_subdirectory() the source tree."""
 
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -67,6 +68,17 @@ class InstalledPackage(unittest.TestCase):
         self.assertNotIn(os.path.realpath(pkg.ROOT), " ".join(flags))
         pixels, _ = pkg.example_pixels(program, self.work)
         self.assertEqual(pixels, self.expected)
+
+    def test_python_module_gives_the_cpp_pixels(self):
+        modules = os.path.join(self.prefix, "lib", "python3", "dist-packages")
+        raw = os.path.join(self.work, "python.raw")
+        env = dict(os.environ, PYTHONPATH=modules)
+        script = os.path.join(self.work, "same_graph.py")
+        shutil.copy(os.path.join(pkg.ROOT, "tests", "package", "same_graph.py"), script)
+        printed = pkg.run(["/usr/bin/python3", script, raw], cwd=self.work, env=env, hidden=True)
+        self.assertIn(modules, printed, "the module imported is not the installed one")
+        with open(raw, "rb") as f:
+            self.assertEqual(f.read(), self.expected, "Python's Defocus of the array differs from C++'s")
 
     def test_version_agrees_with_the_config(self):
         printed = pkg.run([os.path.join(self.prefix, "bin", "filmcomp"), "--version"], hidden=True)

@@ -109,3 +109,8 @@ if(FILMCOMP_BUILD_BENCHMARKS)
     target_link_libraries(${name} PRIVATE filmcomp PkgConfig::OIIO benchmark::benchmark)
   endforeach()
 endif()
+
+option(FILMCOMP_BUILD_PYTHON "Build the Python module" ON)
+if(FILMCOMP_BUILD_PYTHON)
+  add_subdirectory(engine/python)
+endif()

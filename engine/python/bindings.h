@@ -70,8 +70,8 @@ void defImageMethod(Class& cls, const char* name, F f, const char* doc) {
             py::object origin, py::object format, py::object colorspace, py::object metadata) -> decltype(auto) {
             return f(self, id, toMemoryImage(id, array, {channels, origin, format, colorspace, metadata}));
         },
-        doc, py::return_value_policy::reference_internal, py::arg("id"), py::arg("array"), py::kw_only(), py::arg("channels") = py::none(),
-        py::arg("origin") = py::make_tuple(0, 0), py::arg("format") = py::none(),
+        doc, py::return_value_policy::reference_internal, py::arg("id"), py::arg("array"), py::kw_only(),
+        py::arg("channels") = py::none(), py::arg("origin") = py::make_tuple(0, 0), py::arg("format") = py::none(),
         py::arg("colorspace") = py::none(), py::arg("metadata") = py::none());
 }
 // filmcomp.Image: what a render gives back, the pixels of `node` over `pixels.box()` and the

@@ -108,6 +108,8 @@ std::string loadDoc(const char* head) { return head + std::string(kLoadArgsDoc);
 
 }  // namespace
 
+// Building graphs and loading scenes read files (and hash in-memory pixels): the GIL is
+// released meanwhile wherever only immutable C++ objects are read (not GraphBuilder's list).
 void bindGraphs(py::module_& m) {
     py::class_<GraphRef> graph(m, "Graph", R"doc(An immutable, validated node graph.
 
@@ -129,7 +131,8 @@ keep their cached tiles. Nodes are named by their string ids.)doc");
                                "The frame of a shot the graph is at (an int), or None for a still.")
         .def_property_readonly("animated", [](const GraphRef& g) { return g.graph->animated(); },
                                "Whether any node depends on the frame (keyframes, image sequences).")
-        .def("node_type", [](const GraphRef& g, const std::string& id) { return text(entryOf(*g.graph, id).decl.type); },
+        .def("node_type",
+             [](const GraphRef& g, const std::string& id) { return text(entryOf(*g.graph, id).decl.type); },
              "The type of node `id`, e.g. 'Defocus'. filmcomp.Error naming it when there is no such node.",
              py::arg("id"))
         .def("params", [](const GraphRef& g, const std::string& id, bool resolved) {
@@ -160,7 +163,9 @@ Numbers come back as int when whole. filmcomp.Error naming `id` when there is no
         }, "The inputs of node `id`: {slot: source id or None when unconnected}, e.g. {'in': 'film', 'depth': None}.",
              py::arg("id"))
         .def("with_params", [](const GraphRef& g, const std::string& id, py::object params, const py::kwargs& kwargs) {
-            return GraphRef{g.graph->withParams(id, toParams(params, kwargs, id))};
+            const Value::Map values = toParams(params, kwargs, id);
+            const py::gil_scoped_release unlocked;
+            return GraphRef{g.graph->withParams(id, values)};
         }, R"doc(The same graph with parameters of node `id` set (the others kept).
 
     g2 = graph.with_params("blur", size=24)
@@ -174,7 +179,11 @@ Args:
 Raises filmcomp.Error naming `id` when there is no such node or the node refuses a value (an
 unknown parameter is named too).)doc",
              py::arg("id"), py::arg("params") = py::none(), py::pos_only())
-        .def("at_frame", [](const GraphRef& g, int frame) { return GraphRef{g.graph->atFrame(frame)}; },
+        .def("at_frame",
+             [](const GraphRef& g, int frame) {
+                 const py::gil_scoped_release unlocked;
+                 return GraphRef{g.graph->atFrame(frame)};
+             },
              "The graph at another frame of a shot (keyframes resolved there, sequences at that file).",
              py::arg("frame"))
         .def("__len__", [](const GraphRef& g) { return g.graph->size(); })
@@ -184,11 +193,13 @@ unknown parameter is named too).)doc",
             if (g.graph->frame()) repr += " at frame " + std::to_string(*g.graph->frame());
             return repr + ">";
         });
-    static const std::string withImageDoc = std::string(R"doc(The same graph with node `id` replaced by an in-memory image node holding `array`.
+    static const std::string withImageDoc =
+        std::string(R"doc(The same graph with node `id` replaced by an image held in memory.
 
-Feeds a scene's Read from memory, say: scene.graph.with_image("plate", pixels).)doc") +
-                                            kImageArgsDoc;
+An InMemory node holding `array`: feeds a scene's Read from memory, say,
+scene.graph.with_image("plate", pixels).)doc") + kImageArgsDoc;
     defImageMethod(graph, "with_image", [](const GraphRef& self, const std::string& id, MemoryImage image) {
+        const py::gil_scoped_release unlocked;
         return GraphRef{self.graph->withImage(id, std::move(image))};
     }, withImageDoc.c_str());
 
@@ -205,7 +216,8 @@ Feeds a scene's Read from memory, say: scene.graph.with_image("plate", pixels).)
         .def("add", [](GraphBuilder& self, const std::string& id, const std::string& type, py::object params,
                        const py::kwargs& kwargs) -> GraphBuilder& {
             return self.add(id, type, toParams(params, kwargs, id));
-        }, py::return_value_policy::reference_internal, R"doc(Adds node `id` of type `type` and returns the builder (calls chain).
+        }, py::return_value_policy::reference_internal,
+             R"doc(Adds node `id` of type `type` and returns the builder (calls chain).
 
 Args:
     id: the node's id: unique, no '.'.
@@ -223,9 +235,11 @@ Nothing is checked until build().)doc",
              "parameter or input id, a wrong value, a cycle, ...");
     static const std::string addImageDoc =
         std::string("Adds an in-memory image node `id` holding `array` and returns the builder.") + kImageArgsDoc;
-    defImageMethod(builder, "add_image", [](GraphBuilder& self, const std::string& id, MemoryImage image) -> GraphBuilder& {
-        return self.addImage(id, std::move(image));
-    }, addImageDoc.c_str());
+    defImageMethod(builder, "add_image",
+                   [](GraphBuilder& self, const std::string& id, MemoryImage image) -> GraphBuilder& {
+                       return self.addImage(id, std::move(image));
+                   },
+                   addImageDoc.c_str());
 
     py::class_<Scene>(m, "Scene", "A loaded scene file: its graph and its settings (load_scene, parse_scene).")
         .def_property_readonly("path", [](const Scene& s) { return text(s.path); }, "The scene file's path (or name).")
@@ -238,13 +252,15 @@ Nothing is checked until build().)doc",
                                "camera (None or a dict), frames, missing_frames.")
         .def("__repr__", [](const Scene& s) { return "<filmcomp.Scene '" + s.path + "'>"; });
 
-    static const std::string loadSceneDoc = loadDoc(R"doc(Loads a scene file (YAML, see the README's scene file reference).
+    static const std::string loadSceneDoc = loadDoc(R"doc(Loads a scene file (YAML: the README's scene file reference).
 
 Args:
     path: the scene file (str or os.PathLike); relative paths inside resolve against its folder.)doc");
     m.def("load_scene", [](const std::filesystem::path& path, py::object set, py::object vars, py::object frames,
                            py::object missingFrames) {
-        return loadScene(path.string(), loadOptions(set, vars, frames, missingFrames));
+        const LoadOptions options = loadOptions(set, vars, frames, missingFrames);
+        const py::gil_scoped_release unlocked;
+        return loadScene(path.string(), options);
     }, loadSceneDoc.c_str(), py::arg("path"), py::kw_only(), py::arg("set") = py::none(), py::arg("vars") = py::none(),
           py::arg("frames") = py::none(), py::arg("missing_frames") = py::none());
 
@@ -256,7 +272,9 @@ Args:
     base_dir: the folder relative paths resolve against (default: the current folder).)doc");
     m.def("parse_scene", [](const std::string& yaml, const std::string& name, const std::filesystem::path& baseDir,
                             py::object set, py::object vars, py::object frames, py::object missingFrames) {
-        return parseScene(yaml, name, baseDir.string(), loadOptions(set, vars, frames, missingFrames));
+        const LoadOptions options = loadOptions(set, vars, frames, missingFrames);
+        const py::gil_scoped_release unlocked;
+        return parseScene(yaml, name, baseDir.string(), options);
     }, parseSceneDoc.c_str(), py::arg("text"), py::arg("name") = "<string>", py::arg("base_dir") = "",
           py::kw_only(), py::arg("set") = py::none(), py::arg("vars") = py::none(), py::arg("frames") = py::none(),
           py::arg("missing_frames") = py::none());

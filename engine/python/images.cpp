@@ -89,7 +89,8 @@ MemoryImage toMemoryImage(const std::string& node, py::object object, const Imag
     if (array.ndim() != 2 && array.ndim() != 3)
         throw py::value_error(what + ": expected an H x W or H x W x C array, got one of shape " + shapeText(array));
     if (array.size() == 0) throw py::value_error(what + ": the array of shape " + shapeText(array) + " is empty");
-    const py::ssize_t height = array.shape(0), width = array.shape(1), channels = array.ndim() == 3 ? array.shape(2) : 1;
+    const py::ssize_t height = array.shape(0), width = array.shape(1);
+    const py::ssize_t channels = array.ndim() == 3 ? array.shape(2) : 1;
     const auto [x0, y0] = toPoint(args.origin, what + ": origin");
     if (x0 + (long long)width > INT_MAX || y0 + (long long)height > INT_MAX || channels > INT_MAX)
         throw py::value_error(what + ": an array of shape " + shapeText(array) + " at origin (" + std::to_string(x0) +
@@ -107,13 +108,14 @@ MemoryImage toMemoryImage(const std::string& node, py::object object, const Imag
         if (!PyDict_Check(args.metadata.ptr())) throw py::type_error(what + ": metadata is a dict of str to str");
         for (auto [key, value] : py::reinterpret_borrow<py::dict>(args.metadata)) {
             if (!PyUnicode_Check(key.ptr()) || !PyUnicode_Check(value.ptr()))
-                throw py::type_error(what + ": metadata is a dict of str to str, got " + py::repr(key).cast<std::string>() +
-                                     ": " + py::repr(value).cast<std::string>());
+                throw py::type_error(what + ": metadata is a dict of str to str, got " +
+                                     py::repr(key).cast<std::string>() + ": " + py::repr(value).cast<std::string>());
             image.metadata[key.cast<std::string>()] = value.cast<std::string>();
         }
     }
     if (!args.colorspace.is_none()) {
-        if (!PyUnicode_Check(args.colorspace.ptr())) throw py::type_error(what + ": colorspace is the name of a colour space (str)");
+        if (!PyUnicode_Check(args.colorspace.ptr()))
+            throw py::type_error(what + ": colorspace is the name of a colour space (str)");
         image.metadata["oiio:ColorSpace"] = args.colorspace.cast<std::string>();
     }
     return image;
@@ -148,7 +150,8 @@ image["Z"] the H x W view of one channel.)doc")
         .def_property_readonly("channels", [](const RenderedImage& i) { return texts(i.info.channels); },
                                "Channel names, one per entry of the last axis of pixels.")
         .def_property_readonly("box", [](const RenderedImage& i) { return fromBox(i.pixels.box()); },
-                               "(x0, y0, x1, y1) the pixels cover: the region rendered (the node's data window by default).")
+                               "(x0, y0, x1, y1) the pixels cover: the region rendered (by default the node's "
+                               "data window).")
         .def_property_readonly("data_window", [](const RenderedImage& i) { return fromBox(i.info.dataWindow); },
                                "The node's data window (pixels outside it are 0).")
         .def_property_readonly("format", [](const RenderedImage& i) { return fromBox(i.info.format); },
@@ -163,7 +166,8 @@ image["Z"] the H x W view of one channel.)doc")
             py::object array = pixelsOf(self);
             if (!dtype.is_none()) return array.attr("astype")(dtype);
             return copy.is(py::bool_(true)) ? array.attr("copy")() : array;
-        }, "numpy's hook: np.asarray(image) is image.pixels.", py::arg("dtype") = py::none(), py::arg("copy") = py::none())
+        }, "numpy's hook: np.asarray(image) is image.pixels.", py::arg("dtype") = py::none(),
+             py::arg("copy") = py::none())
         .def("__getitem__", [](py::object self, const std::string& channel) -> py::object {
             const RenderedImage& image = self.cast<const RenderedImage&>();
             const int c = image.info.channelIndex(channel);

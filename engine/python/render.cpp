@@ -187,13 +187,16 @@ struct EngineArgs {
     bool fileTimestamps = false;
 };
 
-std::unique_ptr<PyEngine> makeEngine(std::shared_ptr<const Graph> graph, RenderOptions options, const EngineArgs& args) {
+std::unique_ptr<PyEngine> makeEngine(std::shared_ptr<const Graph> graph, RenderOptions options,
+                                     const EngineArgs& args) {
     if (args.threads) {
-        if (*args.threads < 0) throw py::value_error("threads must be 0 (all cores) or more, got " + std::to_string(*args.threads));
+        if (*args.threads < 0)
+            throw py::value_error("threads must be 0 (all cores) or more, got " + std::to_string(*args.threads));
         options.threads = *args.threads;
     }
     if (args.tileSize) {
-        if (*args.tileSize < 1) throw py::value_error("tile_size must be 1 or more, got " + std::to_string(*args.tileSize));
+        if (*args.tileSize < 1)
+            throw py::value_error("tile_size must be 1 or more, got " + std::to_string(*args.tileSize));
         options.tileSize = *args.tileSize;
     }
     if (args.cache) options.cache = args.cache;
@@ -205,6 +208,11 @@ std::unique_ptr<PyEngine> makeEngine(std::shared_ptr<const Graph> graph, RenderO
     }
     options.settings.fileTimestamps = args.fileTimestamps;
     return std::make_unique<PyEngine>(std::move(graph), std::move(options));
+}
+
+size_t budgetBytes(double megabytes) {
+    if (!(megabytes >= 0) || !std::isfinite(megabytes)) throw py::value_error("budget_mb must be 0 or more");
+    return size_t(megabytes * 1024 * 1024);
 }
 
 constexpr const char* kEngineDoc = R"doc(Renders nodes of a Graph: lazily, in tiles, in parallel, cached.
@@ -239,17 +247,13 @@ void bindEngine(py::module_& m) {
 Engines given one Cache (by default the process's, Cache.process()) find each other's tiles
 again: by the node's parameters, its inputs, the files it reads (path, size, modification time,
 checked every render) and the tile size, so after an edit only what is downstream is computed.)doc")
-        .def(py::init([](double budgetMb) {
-            if (!(budgetMb >= 0) || !std::isfinite(budgetMb)) throw py::value_error("budget_mb must be 0 or more");
-            return std::make_shared<Cache>(size_t(budgetMb * 1024 * 1024));
-        }), "A cache keeping at most `budget_mb` MiB of tiles once no render needs them.", py::arg("budget_mb"))
+        .def(py::init([](double budgetMb) { return std::make_shared<Cache>(budgetBytes(budgetMb)); }),
+             "A cache keeping at most `budget_mb` MiB of tiles once no render needs them.", py::arg("budget_mb"))
         .def_static("process", [] { return Cache::process(); },
                     "The process-wide cache (1024 MiB) Engines use when not given one.")
         .def_property("budget_mb", [](const Cache& c) { return double(c.budgetBytes()) / (1024 * 1024); },
-                      [](Cache& c, double budgetMb) {
-                          if (!(budgetMb >= 0) || !std::isfinite(budgetMb)) throw py::value_error("budget_mb must be 0 or more");
-                          c.setBudgetBytes(size_t(budgetMb * 1024 * 1024));
-                      }, "What it keeps once no render needs it, in MiB; lowering it evicts at once.")
+                      [](Cache& c, double budgetMb) { c.setBudgetBytes(budgetBytes(budgetMb)); },
+                      "What it keeps once no render needs it, in MiB; lowering it evicts at once.")
         .def_property_readonly("held_bytes", &Cache::heldBytes, "Tile memory held now, in bytes.")
         .def("clear", &Cache::clear, "Drops every tile no running render holds.");
 
@@ -257,7 +261,8 @@ checked every render) and the tile size, so after an edit only what is downstrea
         .def(py::init([](const GraphRef& graph, std::optional<int> threads, std::optional<int> tileSize,
                          std::shared_ptr<Cache> cache, py::object camera, std::optional<int> frame,
                          std::optional<long long> maxImagePixels, bool fileTimestamps) {
-            return makeEngine(graph.graph, {}, {threads, tileSize, cache, camera, frame, maxImagePixels, fileTimestamps});
+            return makeEngine(graph.graph, {},
+                              {threads, tileSize, cache, camera, frame, maxImagePixels, fileTimestamps});
         }), py::arg("graph"), py::kw_only(), py::arg("threads") = py::none(), py::arg("tile_size") = py::none(),
              py::arg("cache") = py::none(), py::arg("camera") = py::none(), py::arg("frame") = py::none(),
              py::arg("max_image_pixels") = py::none(), py::arg("file_timestamps") = false)
@@ -306,9 +311,10 @@ frame keeps its cached tiles.
                     "counts": {event: count, e.g. non-finite input values replaced}}}}
 
 Every node of the graph is listed, needed or not.)doc")
-        .def("cancel", &PyEngine::cancel, R"doc(Asks the render in progress (in another thread) to stop: it then raises filmcomp.Cancelled.
+        .def("cancel", &PyEngine::cancel, R"doc(Asks the render in progress (in another thread) to stop.
 
-Safe from any thread; does nothing when no render runs.)doc")
+The render then raises filmcomp.Cancelled. Safe from any thread; does nothing when no render
+runs.)doc")
         .def("__repr__", [](const PyEngine& e) {
             std::string repr = "<filmcomp.Engine of " + std::to_string(e.graph()->size()) + " nodes";
             if (e.frame()) repr += " at frame " + std::to_string(*e.frame());

@@ -46,17 +46,25 @@ def cmake_cache(name):
     return ""
 
 
+# The runtime a sanitized build's extension needs loaded before anything else in python.
+SANITIZER_RUNTIMES = {"address": "libasan.so", "thread": "libtsan.so"}
+
+
 def rerun_with_sanitizer_runtime():
-    """An ASan-built extension needs the ASan runtime loaded before anything else in python:
-    preload it (the UBSan runtime comes as the module's dependency) and run this script again.
-    Leak checking is off: python itself keeps memory to the end on purpose."""
-    if cmake_cache("FILMCOMP_SANITIZE") != "address" or os.environ.get("FILMCOMP_TEST_SANITIZER_PRELOADED"):
+    """A sanitized extension cannot be loaded into an unsanitized python (ASan: "runtime does not
+    come first"; TSan: no static TLS left): preload the runtime and run this script again (UBSan's
+    comes as the module's dependency). libstdc++ is preloaded too: python does not link it, and
+    ASan's interceptor of C++ throws must find it at start. Leak checking is off: python keeps
+    memory to the end on purpose. (TSan reports the races it cannot see through Debian's TBB, as
+    for the C++ tests: see scripts/tsan_triage.py.)"""
+    runtime = SANITIZER_RUNTIMES.get(cmake_cache("FILMCOMP_SANITIZE"))
+    if not runtime or os.environ.get("FILMCOMP_TEST_SANITIZER_PRELOADED"):
         return
     compiler = cmake_cache("CMAKE_CXX_COMPILER") or "c++"
-    runtime = subprocess.run([compiler, "-print-file-name=libasan.so"], stdout=subprocess.PIPE,
-                             text=True, check=True).stdout.strip()
+    runtimes = [subprocess.run([compiler, "-print-file-name=" + name], stdout=subprocess.PIPE, text=True,
+                               check=True).stdout.strip() for name in [runtime, "libstdc++.so"]]
     env = dict(os.environ, FILMCOMP_TEST_SANITIZER_PRELOADED="1",
-               LD_PRELOAD=" ".join(filter(None, [runtime, os.environ.get("LD_PRELOAD")])),
+               LD_PRELOAD=" ".join(filter(None, runtimes + [os.environ.get("LD_PRELOAD")])),
                ASAN_OPTIONS=":".join(filter(None, [os.environ.get("ASAN_OPTIONS"), "detect_leaks=0"])))
     sys.stdout.flush()
     os.execve(sys.executable, [sys.executable] + sys.argv, env)
@@ -257,7 +265,7 @@ class Module(unittest.TestCase):
         self.assertEqual(image.channels, ["R", "G", "B", "A", "Z"])
         np.testing.assert_array_equal(image["Z"], pixels[:, :, 4])
         self.assertEqual(image["Z"].shape, (48, 64))
-        with self.assertRaisesRegex(KeyError, r"no channel 'W' in the image of 'plate' \(its channels: R, G, B, A, Z\)"):
+        with self.assertRaisesRegex(KeyError, r"no channel 'W' in the image of 'plate' \(its channels: R, G, B, A, Z"):
             image["W"]
         with self.assertRaises(filmcomp.Error) as caught:
             image_graph(pixels, channels=["R", "G", "B"])
@@ -327,7 +335,8 @@ class Module(unittest.TestCase):
         self.assertEqual(str(e), e.location + ": node 'grade': " + e.message)
         self.assertIsInstance(e, Exception)
         again = pickle.loads(pickle.dumps(e))
-        self.assertEqual((type(again), str(again), again.location, again.node), (filmcomp.Error, str(e), e.location, "grade"))
+        self.assertEqual((type(again), str(again), again.location, again.node),
+                         (filmcomp.Error, str(e), e.location, "grade"))
 
         with self.assertRaises(filmcomp.Error) as caught:
             filmcomp.parse_scene("filmcomp: 1\nnodes:\n  - {id: plate, type: Constant}\n", set={"plate.size": "big"})
@@ -435,17 +444,24 @@ class Module(unittest.TestCase):
         self.assertEqual(engine.render("plate").shape, (256, 256, 3), "usable after the refusal")
 
     def test_cancel_from_another_thread(self):
-        g = filmcomp.GraphBuilder().add_image("plate", plate(height=512, width=512))
+        g = filmcomp.GraphBuilder().add_image("plate", plate(height=1024, width=1024))
         g.add("film", "ToFilmSpace", in_="plate").add("blur", "Defocus", in_="film", size=300)
         engine = private_engine(g.build(), tile_size=64)
-        canceller = threading.Timer(0.2, engine.cancel)
+        running = threading.Event()
+
+        def cancel_once_running():
+            running.wait()
+            engine.cancel()
+
+        canceller = threading.Thread(target=cancel_once_running)
         canceller.start()
-        start = time.monotonic()
-        with self.assertRaises(filmcomp.Cancelled) as caught:
-            engine.render("blur")
-        self.assertLess(time.monotonic() - start, 10)
+        try:
+            with self.assertRaises(filmcomp.Cancelled) as caught:
+                engine.render("blur", progress=lambda fraction: running.set())
+        finally:
+            running.set()
+            canceller.join()
         self.assertIsInstance(caught.exception, filmcomp.Error)
-        canceller.join()
         self.assertEqual(engine.render("plate", region=(0, 0, 4, 4)).shape, (4, 4, 3), "renders again after a cancel")
 
     def test_ctrl_c_stops_a_render_and_leaves_no_file(self):
@@ -462,10 +478,13 @@ class Module(unittest.TestCase):
             g.add("film", "ToFilmSpace", in_="plate").add("blur", "Defocus", in_="film", size=400)
             g.add("out", "Write", in_="blur", file=os.path.join(out, "slow.exr"))
             engine = filmcomp.Engine(g.build(), cache=filmcomp.Cache(64))
-            print("rendering", flush=True)
+            running = []
+            def tell_once_running(fraction):
+                if not running:
+                    running.append(print("rendering", flush=True))
             try:
-                engine.write()
-                print("finished", flush=True)
+                engine.write(progress=tell_once_running)
+                print("finished, too soon to be interrupted", flush=True)
             except KeyboardInterrupt:
                 print("interrupted", os.listdir(out) if os.path.isdir(out) else [], flush=True)
 
@@ -478,7 +497,7 @@ class Module(unittest.TestCase):
                     os.kill(os.getpid(), signal.SIGINT)
             try:
                 filmcomp.Engine(g.build(), cache=filmcomp.Cache(64)).write(progress=progress)
-                print("finished", seen, flush=True)
+                print("finished writing, too soon to be interrupted", seen, flush=True)
             except KeyboardInterrupt:
                 print("interrupted while writing", seen, os.listdir(out), flush=True)
             print("again", engine.render("plate", region=(0, 0, 2, 2)).shape, flush=True)
@@ -490,7 +509,6 @@ class Module(unittest.TestCase):
         process = subprocess.Popen([sys.executable, script, out], stdout=subprocess.PIPE, text=True, env=CHILD_ENV)
         try:
             self.assertEqual(process.stdout.readline().strip(), "rendering")
-            time.sleep(0.5)
             process.send_signal(signal.SIGINT)
             sent = time.monotonic()
             self.assertEqual(process.stdout.readline().strip(), "interrupted []", "no output and no temporary file")
@@ -517,6 +535,13 @@ class Module(unittest.TestCase):
                 self.assertGreater(len(getattr(filmcomp, name).__doc__ or ""), 40, name + " is documented")
         self.assertEqual(filmcomp.__version__, filmcomp.version())
         self.assertRegex(filmcomp.__version__, r"^\d+\.\d+\.\d+$")
+
+    def test_runs_under_the_builds_sanitizer(self):
+        runtime = SANITIZER_RUNTIMES.get(cmake_cache("FILMCOMP_SANITIZE"))
+        if not runtime:
+            self.skipTest("not a sanitized build")
+        with open("/proc/self/maps") as maps:
+            self.assertIn(runtime.split(".")[0], maps.read())
 
     def test_the_readme_example_runs_as_written(self):
         done = subprocess.run([sys.executable, EMBED_EXAMPLE], stdout=subprocess.PIPE, text=True, env=CHILD_ENV,

@@ -56,7 +56,9 @@ LoadOptions loadOptions(py::handle set, py::handle vars, py::handle frames, py::
         if (PyUnicode_Check(set.ptr()))
             throw py::type_error("set: give a dict {'ID.KEY': value} or a list of 'ID.KEY=VALUE' strings, not a str");
         for (py::handle item : set) {
-            if (!PyUnicode_Check(item.ptr())) throw py::type_error("set: a list of it holds 'ID.KEY=VALUE' strings");
+            if (!PyUnicode_Check(item.ptr()))
+                throw py::type_error("set: a list of overrides holds 'ID.KEY=VALUE' strings, got " +
+                                     py::repr(item).cast<std::string>());
             options.overrides.push_back(parseOverride(item.cast<std::string>()));
         }
     }
@@ -67,13 +69,16 @@ LoadOptions loadOptions(py::handle set, py::handle vars, py::handle frames, py::
     }
     if (PyUnicode_Check(frames.ptr())) {
         options.frames = parseFrames(frames.cast<std::string>());
-    } else if (PyIndex_Check(frames.ptr())) {
-        options.frames = std::vector<int>{frameNumber(frames)};
-    } else if (!frames.is_none()) {
+    } else if (!py::isinstance<py::iterable>(frames)) {
+        if (!frames.is_none()) options.frames = std::vector<int>{frameNumber(frames)};
+    } else {
         options.frames.emplace();
         for (py::handle frame : frames) options.frames->push_back(frameNumber(frame));
     }
-    if (!missingFrames.is_none()) options.missingFrames = parseMissingFrames(missingFrames.cast<std::string>());
+    if (!missingFrames.is_none()) {
+        if (!PyUnicode_Check(missingFrames.ptr())) throw py::type_error("missing_frames: give 'error', 'black' or 'hold'");
+        options.missingFrames = parseMissingFrames(missingFrames.cast<std::string>());
+    }
     return options;
 }
 

@@ -410,6 +410,21 @@ class Module(unittest.TestCase):
         scene = filmcomp.load_scene(path, set={"plate.color": {"keys": [[1, 10], [3, 30]]}})
         self.assertEqual(scene.engine(frame=2).render("plate").pixels[0, 0, 0], 20)
 
+    def test_frames_of_an_image_sequence(self):
+        frames = {f: plate(seed=f) for f in (1, 2, 3)}
+        for f, pixels in frames.items():
+            write_exr(os.path.join(self.dir, "in.%04d.exr" % f), pixels)
+        scene = filmcomp.load_scene(self.scene_file("filmcomp: 1\nsettings: {frames: 1-3}\nnodes:\n"
+                                                    "  - {id: plate, type: Read, file: in.####.exr}\n"
+                                                    "  - {id: out, type: Write, in: plate, file: out/f.####.exr}\n"))
+        engine = scene.engine()
+        for f in scene.frames:
+            engine.set_frame(f)
+            np.testing.assert_array_equal(engine.render("plate").pixels, frames[f])
+            self.assertEqual(engine.write(), [os.path.join(self.dir, "out", "f.%04d.exr" % f)])
+        self.assertEqual(sorted(os.listdir(os.path.join(self.dir, "out"))), ["f.0001.exr", "f.0002.exr", "f.0003.exr"])
+        np.testing.assert_array_equal(read_exr(os.path.join(self.dir, "out", "f.0002.exr"))[1], frames[2])
+
     def test_set_and_vars_of_a_scene(self):
         path = self.scene_file("filmcomp: 1\nnodes:\n  - id: plate\n    type: Constant\n    size: [4, 4]\n"
                                "    color: ${LEVEL}\n  - {id: grade, type: Grade, in: plate}\n"
@@ -468,7 +483,7 @@ class Module(unittest.TestCase):
         # While tiles are computed (SIGINT from outside, as a terminal sends it), then while the
         # file is written (SIGINT sent once the temporary file exists).
         child = textwrap.dedent("""
-            import os, signal, sys, time
+            import os, signal, sys
             import numpy as np
             import filmcomp
             out = sys.argv[1]
@@ -479,11 +494,12 @@ class Module(unittest.TestCase):
             g.add("out", "Write", in_="blur", file=os.path.join(out, "slow.exr"))
             engine = filmcomp.Engine(g.build(), cache=filmcomp.Cache(64))
             running = []
-            def tell_once_running(fraction):
+            def say_once_running(fraction):
                 if not running:
-                    running.append(print("rendering", flush=True))
+                    running.append(fraction)
+                    print("rendering", flush=True)
             try:
-                engine.write(progress=tell_once_running)
+                engine.write(progress=say_once_running)
                 print("finished, too soon to be interrupted", flush=True)
             except KeyboardInterrupt:
                 print("interrupted", os.listdir(out) if os.path.isdir(out) else [], flush=True)
@@ -507,6 +523,8 @@ class Module(unittest.TestCase):
             f.write(child)
         out = os.path.join(self.dir, "out")
         process = subprocess.Popen([sys.executable, script, out], stdout=subprocess.PIPE, text=True, env=CHILD_ENV)
+        watchdog = threading.Timer(120, process.kill)  # a hung child ends the readline()s below
+        watchdog.start()
         try:
             self.assertEqual(process.stdout.readline().strip(), "rendering")
             process.send_signal(signal.SIGINT)
@@ -518,6 +536,7 @@ class Module(unittest.TestCase):
             self.assertEqual(process.stdout.readline().strip(), "again (2, 2, 3)")
             self.assertEqual(process.wait(timeout=60), 0)
         finally:
+            watchdog.cancel()
             process.kill()
             process.wait()
             process.stdout.close()

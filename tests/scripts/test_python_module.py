@@ -76,17 +76,13 @@ import numpy as np  # noqa: E402
 import OpenImageIO as oiio  # noqa: E402
 
 sys.path.insert(0, MODULE_DIR)
-MODULE_BUILT = cmake_cache("FILMCOMP_BUILD_PYTHON") != "OFF"
-if MODULE_BUILT:
-    import filmcomp  # noqa: E402
+if cmake_cache("FILMCOMP_BUILD_PYTHON") == "OFF":
+    print("skipped: %s has FILMCOMP_BUILD_PYTHON=OFF" % BUILD)
+    sys.exit(77)  # ctest's SKIP_RETURN_CODE for script tests
+import filmcomp  # noqa: E402
 
 # Subprocesses (the example, the Ctrl-C test) find the module as users do: through PYTHONPATH.
 CHILD_ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [MODULE_DIR, os.environ.get("PYTHONPATH")])))
-
-
-def setUpModule():
-    if not MODULE_BUILT:
-        raise unittest.SkipTest("the build has FILMCOMP_BUILD_PYTHON=OFF")
 
 
 def plate(height=48, width=64, channels=3, seed=1):

@@ -11,7 +11,8 @@ find_package(pybind11 CONFIG REQUIRED)
 
 set(FILMCOMP_PYTHON_DIR lib/python3/dist-packages)
 file(GLOB FILMCOMP_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-pybind11_add_module(filmcomp_python MODULE ${FILMCOMP_PYTHON_SOURCES})
+# NO_EXTRAS: no link-time optimisation of the module (slow, and noisy with GCC); it is glue.
+pybind11_add_module(filmcomp_python MODULE NO_EXTRAS ${FILMCOMP_PYTHON_SOURCES})
 set_target_properties(filmcomp_python PROPERTIES
   OUTPUT_NAME filmcomp
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${FILMCOMP_PYTHON_DIR}

@@ -126,6 +126,10 @@ class ReadmeExamples(unittest.TestCase):
         with open(pkg.EXAMPLE) as f:
             self.assertEqual(readme_block("Using filmcomp from C++", "cpp"), f.read())
 
+    def test_python(self):
+        with open(os.path.join(pkg.ROOT, "examples", "embed", "embed.py")) as f:
+            self.assertEqual(readme_block("Using filmcomp from Python", "python"), f.read())
+
 
 class ParentProject(unittest.TestCase):
     def test_add_subdirectory(self):

@@ -172,7 +172,8 @@ if(FILMCOMP_BUILD_BENCHMARKS)
   endforeach()
 endif()
 
-option(FILMCOMP_BUILD_PYTHON "Build the Python module" ON)
+# On at top level; a parent project that add_subdirectory()s filmcomp need not have pybind11.
+option(FILMCOMP_BUILD_PYTHON "Build the Python module" ${PROJECT_IS_TOP_LEVEL})
 if(FILMCOMP_BUILD_PYTHON)
   add_subdirectory(engine/python)
 endif()

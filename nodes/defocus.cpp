@@ -48,8 +48,10 @@ std::string apertureImageFile(const NodeParams& p) {
 }
 
 // A mask image: alpha when there is one, else the first channel; > 0.5 is inside. Read a band
-// of rows at a time, so only the mask's bytes are held whole.
-kernels::ApertureMask apertureFromImage(const std::string& file, const SourceLocation& where) {
+// of rows at a time, so only the mask's bytes are held whole. `colour` 0, 1, 2 (`colour: true`,
+// whose Value is `colourKey`): the mask is the R, G or B channel instead.
+kernels::ApertureMask apertureFromImage(const std::string& file, const SourceLocation& where, int colour,
+                                        const Value* colourKey) {
     const ImageFile image(file, "aperture image ", where);
     const OIIO::ImageSpec& spec = image.spec();
     // Stains are at most kMaxStainDiameter px wide: a finer mask changes nothing but the memory
@@ -58,7 +60,17 @@ kernels::ApertureMask apertureFromImage(const std::string& file, const SourceLoc
     if (spec.width > largest || spec.height > largest)
         image.fail("the image is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) +
                    " pixels, an aperture image is at most " + std::to_string(largest) + " x " + std::to_string(largest));
-    const int channel = spec.alpha_channel >= 0 ? spec.alpha_channel : 0;
+    int channel = spec.alpha_channel >= 0 ? spec.alpha_channel : 0;
+    if (colour >= 0) {
+        const std::vector<std::string>& names = image.channels();
+        std::string missing;
+        for (const char* name : {"R", "G", "B"})
+            if (std::find(names.begin(), names.end(), name) == names.end()) missing += (missing.empty() ? "" : ", ") + std::string(name);
+        if (!missing.empty())
+            throw Error("colour: true takes the aperture image's R, G and B channels as its masks; it has no " + missing,
+                        colourKey->where);
+        channel = int(std::find(names.begin(), names.end(), std::string(1, "RGB"[colour])) - names.begin());
+    }
     const size_t channels = image.channels().size(), width = size_t(spec.width);
     std::vector<uint8_t> inside(width * size_t(spec.height));
     constexpr int kBand = 64;
@@ -103,16 +115,21 @@ Outline shaped(const Outline& outline, const kernels::LensShape& lens, const Val
     }
 }
 
-ApertureShape readAperture(const NodeParams& p) {
+// The aperture; `colour` 0, 1, 2: that channel's mask of a colour aperture image (-1 otherwise).
+ApertureShape readAperture(const NodeParams& p, int colour) {
     const Value& a = p.value("aperture");
     try {
         size_t outlineKeys = 0;  // those of bezier / image, which take only the lens keys beside them
         for (const auto& [key, v] : a.asMap()) {
-            if (key == "aspect" || key == "inner_radius" || key == "cats_eye") continue;
+            // readColourAperture() checks that colour comes with an image.
+            if (key == "aspect" || key == "inner_radius" || key == "cats_eye" || key == "chromatic_aberration" ||
+                key == "colour")
+                continue;
             ++outlineKeys;
             if (key != "blades" && key != "rotation" && key != "roundness" && key != "bezier" && key != "image")
                 throw Error("unknown aperture key '" + key +
-                                "' (blades, rotation, roundness | bezier | image; aspect, inner_radius, cats_eye with any)",
+                                "' (blades, rotation, roundness | bezier | image, colour; aspect, inner_radius, cats_eye, "
+                                "chromatic_aberration with any)",
                             v.where);
         }
         const kernels::LensShape lens = readLensShape(a);
@@ -130,7 +147,8 @@ ApertureShape readAperture(const NodeParams& p) {
         }
         if (const Value* image = a.find("image")) {
             if (outlineKeys != 1) throw Error("'image' stands alone in an aperture (but for aspect, inner_radius, cats_eye)", image->where);
-            const kernels::ApertureMask mask = shaped(apertureFromImage(apertureImageFile(p), image->where), lens, a);
+            const kernels::ApertureMask mask =
+                shaped(apertureFromImage(apertureImageFile(p), image->where, colour, a.find("colour")), lens, a);
             return ApertureShape::fromMask(mask.width, mask.height, mask.inside);
         }
         // A polygon's keys left out keep the default aperture's values.
@@ -159,6 +177,31 @@ double readCatsEye(const NodeParams& p) {
         throw Error("'aperture': cats_eye goes from 0 (no vignetting) to 1, got " + amount->canonical(), amount->where,
                     p.decl().id);
     return x;
+}
+
+// `chromatic_aberration` of the aperture map: a, the R stain being (1 + a) and the B stain
+// (1 - a) times the diameter of the G stain (the source's); 0 = none.
+constexpr double kMaxChromaticAberration = 0.5;
+double readChromaticAberration(const NodeParams& p) {
+    const Value* amount = p.value("aperture").find("chromatic_aberration");
+    if (!amount) return 0;
+    const double a = amount->asFiniteNumber();
+    if (!(std::fabs(a) <= kMaxChromaticAberration))
+        throw Error("'aperture': chromatic_aberration (R's stain 1 + a, B's 1 - a times G's) must be in [-0.5, 0.5], got " +
+                        amount->canonical(),
+                    amount->where, p.decl().id);
+    return a;
+}
+
+// `colour: true` of the aperture map: the image's R, G and B channels are the masks of their colours.
+bool readColourAperture(const NodeParams& p) {
+    const Value& a = p.value("aperture");
+    const Value* colour = a.find("colour");
+    if (!colour || !colour->asBool()) return false;
+    if (!a.find("image"))
+        throw Error("'aperture': colour: true needs an image (its R, G and B channels are the masks)", colour->where,
+                    p.decl().id);
+    return true;
 }
 
 // The cat's-eye cut stains of one render, shared by its tiles. A source's cut depends only on
@@ -246,9 +289,14 @@ public:
         : ScatterOp(p, OrdinaryInput::Normalise),
           apertureFile_(apertureImageFile(p)),
           apertureVersion_(apertureFile_.empty() ? "" : fileVersion(apertureFile_)),
-          shape_(readAperture(p)),
+          shape_(readAperture(p, readColourAperture(p) ? 1 : -1)),
           apertureKey_(p.value("aperture").canonical() + "|" + apertureVersion_),
           mapping_(p) {
+        chromaticAberration_ = readChromaticAberration(p);
+        const bool colourAperture = readColourAperture(p);
+        // R, G, B through their own stains: a colour image's own masks, each scaled by its aberration.
+        if (chromaticAberration_ != 0 || colourAperture)
+            for (int c = 0; c < 3; ++c) colourShapes_.push_back(c == 1 || !colourAperture ? shape_ : readAperture(p, c));
         occlusionLayers_ = p.boolean("occlusion") ? p.integer("depth_layers") : 1;
         catsEye_ = readCatsEye(p);
         depthEdges_ = kernels::depthEdgesFromName(p.string("depth_edges"));
@@ -294,14 +342,15 @@ public:
 
     // The stain set of this aperture at `diameter`, from the few kept across renders: the frames of
     // a shot ask for the same ones (unless their depths change the largest stain), and building
-    // them is a fixed cost per render (about 0.1 s for 256 levels up to 128 px).
-    std::shared_ptr<const StainSet> stainSet(double diameter, bool withLens, bool& kept) const {
+    // them is a fixed cost per render (about 0.1 s for 256 levels up to 128 px). `colour` 0, 1, 2:
+    // that colour's shape (colourShapes_), -1 the aperture's.
+    std::shared_ptr<const StainSet> stainSet(double diameter, bool withLens, bool& kept, int colour = -1) const {
         static std::mutex mutex;
         static std::list<std::pair<std::string, std::shared_ptr<const StainSet>>> recent;  // most recent first
         constexpr size_t kKept = 8;
         std::ostringstream key;
         key << apertureKey_ << "|" << std::hexfloat << diameter << "|" << levels_ << "|" << withLens << "|"
-            << int(stainEdge_);
+            << int(stainEdge_) << "|" << colour;
         {
             std::lock_guard<std::mutex> lock(mutex);
             for (auto it = recent.begin(); it != recent.end(); ++it)
@@ -313,7 +362,7 @@ public:
         }
         // Built without the lock: another render may build the same set meanwhile, which only
         // costs time.
-        StainBank bank(shape_, diameter, levels_, stainEdge_);
+        StainBank bank(colour < 0 ? shape_ : colourShapes_[size_t(colour)], diameter, levels_, stainEdge_);
         std::vector<Stain> flipped = withLens ? flipAll(bank) : std::vector<Stain>{};
         auto made = std::make_shared<const StainSet>(StainSet{std::move(bank), std::move(flipped)});
         std::lock_guard<std::mutex> lock(mutex);
@@ -327,7 +376,9 @@ public:
     struct DefocusPlan : ScatterPlan {
         int depthSlot = -1, depthIndex = -1;  // -1: no depth (constant size)
         defocus::DepthToDiameter map;         // depth -> diameter: the lens (the node's, or settings.camera's) or curve
-        std::array<std::shared_ptr<const StainSet>, StainField::kResolutions> stainSets;  // null: not used
+        using StainSets = std::array<std::shared_ptr<const StainSet>, StainField::kResolutions>;
+        StainSets stainSets;  // null: not used
+        std::array<StainSets, 3> colourSets;  // per colour pass (R, G, B) when perColour; G's are stainSets
         const StainBank* bank = nullptr;  // stainSets[0]->bank: levels and full-resolution stains
         int layers = 1;
         double layerFrom = 0, layerTo = 1;  // layer coordinates of the farthest and nearest depth
@@ -340,6 +391,8 @@ public:
         DefocusPlan& p = *plan;
         const ImageInfo& src = ctx.inputInfo(0);
         resolveDepthAndChannels(ctx, p);
+        if (!colourShapes_.empty())
+            scatterPerColour(p, src, chromaticAberration_ != 0 ? "aperture: chromatic_aberration" : "aperture: colour");
         if (p.depthDriven()) p.map = mapping_.resolve(ctx, {p.depthSlot, p.depthIndex});
         double maxDiameter = size_;
         if (p.depthDriven()) {
@@ -377,24 +430,41 @@ public:
                 maxDiameter = kernels::kMaxStainDiameter;
             }
         }
+        // The widest colour's stains must fit too.
+        const double widest = 1 + std::fabs(chromaticAberration_);
+        if (maxDiameter * widest > kernels::kMaxStainDiameter) {
+            maxDiameter = kernels::kMaxStainDiameter / widest;
+            ctx.note("stains clamped so that chromatic_aberration's widest fits the " +
+                     std::to_string(int(kernels::kMaxStainDiameter)) + " px maximum");
+        }
         for (int shift = 0; shift <= StainField::kMaxScaleShift; ++shift) {
             const double from = shift > 0 ? coarseFrom_[size_t(shift - 1)] : 0;
             if (shift > 0 && (from <= 0 || from > maxDiameter)) continue;
             // In front of the focus plane a thin lens images the aperture upside down (point-reflected).
             bool kept = false;
-            p.stainSets[size_t(shift)] = stainSet(maxDiameter / double(1 << shift), p.map.lens.has_value(), kept);
+            const double diameter = maxDiameter / double(1 << shift);
+            p.stainSets[size_t(shift)] = stainSet(diameter, p.map.lens.has_value(), kept);
             if (kept && shift == 0) ctx.note("stains kept from an earlier render");
+            // A colour's level i is G's level i scaled by its aberration: a source takes the same
+            // levels (and blend) in every colour.
+            for (int c = 0; c < 3 && p.perColour; ++c)
+                p.colourSets[size_t(c)][size_t(shift)] =
+                    c == 1 ? p.stainSets[size_t(shift)]
+                           : stainSet(diameter * colourScale(c), p.map.lens.has_value(), kept, c);
         }
         p.bank = &p.stainSets[0]->bank;
         if (catsEye_ > 0) p.catsEye = std::make_shared<CatsEyeStains>(catsEye_, src.format);
         // Coarse stains land on a cell up to 2^shift px from their source and are read back
         // bilinearly: the reach grows by 3 coarse cells.
-        p.reach = p.bank->maxReach();
-        for (int shift = 1; shift <= StainField::kMaxScaleShift; ++shift)
-            if (p.stainSets[size_t(shift)])
-                p.reach = std::max(p.reach, (p.stainSets[size_t(shift)]->bank.maxReach() + 3) << shift);
+        p.reach = 0;
+        for (const DefocusPlan::StainSets* sets : passSets(p)) {
+            p.reach = std::max(p.reach, (*sets)[0]->bank.maxReach());
+            for (int shift = 1; shift <= StainField::kMaxScaleShift; ++shift)
+                if ((*sets)[size_t(shift)])
+                    p.reach = std::max(p.reach, ((*sets)[size_t(shift)]->bank.maxReach() + 3) << shift);
+        }
         if (p.depthDriven()) resolveCells(p);
-        if (p.bank->maxReach() == 0) {
+        if (p.reach == 0) {
             std::ostringstream largest;
             largest << std::setprecision(3) << maxDiameter;
             ctx.note(p.depthDriven() ? "every depth is within the depth of field (largest stain " + largest.str() +
@@ -425,7 +495,7 @@ public:
             // Hot: once per source pixel per tile, so the level's diameter is looked up only when
             // a coarse resolution could take it. A blend scatters both levels at the lower's.
             const int shift = coarse ? shiftOf(p, blend.level) : 0;
-            const StainSet& set = *p.stainSets[size_t(shift)];
+            const StainSet& set = *(field.colour < 0 ? p.stainSets : p.colourSets[size_t(field.colour)])[size_t(shift)];
             const bool flipped = signedDiameter < 0 && !set.flipped.empty();
             auto stainOf = [&](int level) -> const Stain& {
                 const Stain& stain = flipped ? set.flipped[size_t(level)] : set.bank.stain(level);
@@ -518,6 +588,14 @@ private:
                 if (dx != 0 || dy != 0) cells.add(x + dx, y + dy, diameter, true);
     }
 
+    // The stain sets of each colour pass: the one set, or R's, G's and B's.
+    static std::vector<const DefocusPlan::StainSets*> passSets(const DefocusPlan& p) {
+        if (!p.perColour) return {&p.stainSets};
+        return {&p.colourSets[0], &p.colourSets[1], &p.colourSets[2]};
+    }
+    // A colour's stain diameter over the source's: R (1 + a), G 1, B (1 - a).
+    double colourScale(int colour) const { return 1 + chromaticAberration_ * (1 - colour); }
+
     // The resolution a level's stains are scattered at.
     int shiftOf(const DefocusPlan& p, int level) const {
         int shift = 0;
@@ -535,9 +613,11 @@ private:
         ReachGrid::CellStains widest;
         for (int level = 0; level < p.bank->levels(); ++level) {
             const int shift = shiftOf(p, level);
-            const Stain& stain = p.stainSets[size_t(shift)]->bank.stain(level);
-            widest.reach = std::max(widest.reach, shift == 0 ? stain.reach : (stain.reach + 3) << shift);
-            widest.identity = widest.identity && shift == 0 && kernels::isIdentity(stain);
+            for (const DefocusPlan::StainSets* sets : passSets(p)) {
+                const Stain& stain = (*sets)[size_t(shift)]->bank.stain(level);
+                widest.reach = std::max(widest.reach, shift == 0 ? stain.reach : (stain.reach + 3) << shift);
+                widest.identity = widest.identity && shift == 0 && kernels::isIdentity(stain);
+            }
             upTo[size_t(level)] = widest;
         }
         p.cells.resolve([&](double diameter) {
@@ -597,7 +677,9 @@ private:
 
     std::string apertureFile_;     // "" unless the aperture is an image
     std::string apertureVersion_;  // fileVersion() of it when shape_ was read
-    ApertureShape shape_;
+    ApertureShape shape_;  // G's mask of a colour aperture image
+    std::vector<ApertureShape> colourShapes_;  // R, G, B's when each colour has its own stains; else empty
+    double chromaticAberration_ = 0;
     std::string apertureKey_;  // what makes shape_, for stainSet()
     int levels_;
     double size_ = 0;
@@ -622,8 +704,11 @@ NodeType defocusNodeType() {
         ParamSpec::map("aperture", Value::map({{"blades", 6}, {"rotation", 0}, {"roundness", 0}}),
                        "{blades: N (0 = circle), rotation: deg CCW, roundness: 0..1; a key left out keeps its "
                        "default} | {bezier: [[x, y], ...]} | {image: FILE}; each also takes aspect: stain height / width "
-                       "(anamorphic ovals, 1), inner_radius: 0..1 of the radius (a mirror lens's rings, 0) and cats_eye: "
-                       "0..1 (optical vignetting: cut by a circle moved towards the frame's centre, 0)"),
+                       "(anamorphic ovals, 1), inner_radius: 0..1 of the radius (a mirror lens's rings, 0), cats_eye: "
+                       "0..1 (optical vignetting: cut by a circle moved towards the frame's centre, 0) and "
+                       "chromatic_aberration: -0.5..0.5 (R's stain 1 + a, B's 1 - a times G's: coloured rims, 0); "
+                       "image also takes colour: true (its R, G, B channels, > 0.5 inside, are each colour's mask, "
+                       "false). Either scatters R, G, B in their own passes (about 3x the time)"),
         ParamSpec::optionalInput("depth", "node whose Z (or only) channel is depth").note("the input's Z"),
         ParamSpec::string("depth_channel", {}, "channel holding depth").note("Z, or the depth input's only channel"),
         ParamSpec::map("curve", {}, "depth -> diameter: {points: [[depth, diameter_px], ...]} (linear)"),

@@ -19,10 +19,13 @@ using kernels::Stain;
 
 namespace {
 
-// One accumulator per thread, reset per tile: its band buffers (~0.7 MB each for a 128-px tile)
-// would otherwise be allocated and page-faulted in for every tile.
+// One accumulator per thread and channel count, reset per tile: its band buffers (~0.7 MB each
+// for a 128-px tile) would otherwise be allocated and page-faulted in for every tile, and a
+// per-colour scatter's passes differ in their channel counts.
 ExactAccumulator& threadAccumulator(const Box2i& tile, int channels) {
-    thread_local std::unique_ptr<ExactAccumulator> acc;
+    thread_local std::unique_ptr<ExactAccumulator> accs[ExactAccumulator::kMaxChannels + 1];
+    // Out of range: the constructor refuses it.
+    std::unique_ptr<ExactAccumulator>& acc = accs[std::clamp(channels, 0, ExactAccumulator::kMaxChannels)];
     if (!acc || acc->channels() != channels) acc = std::make_unique<ExactAccumulator>(tile, channels);
     else acc->reset(tile);
     return *acc;
@@ -317,17 +320,25 @@ std::vector<float> ScatterOp::compositeLayers(const TileContext& ctx, const Stai
     return sums;
 }
 
-void ScatterOp::resolve(TileContext& ctx, const ImageBuffer& src, const std::vector<float>& sums, const Layout& layout) {
+ScatterOp::Layout ScatterOp::layoutOf(std::vector<int> channels, bool normalise, const StainField& field) {
+    Layout layout;
+    layout.channels = std::move(channels);
+    layout.scattered = layout.channels.size();
+    layout.normalise = normalise;
+    layout.composited = int(layout.scattered) + (normalise ? 1 : 0);
+    layout.accumulated = layout.composited;
+    if (field.layers > 1) layout.opacity = layout.accumulated++;
+    return layout;
+}
+
+void ScatterOp::resolve(TileContext& ctx, const std::vector<float>& sums, const Layout& layout) {
     const Box2i& tile = ctx.tile();
     const size_t nacc = size_t(layout.composited);
     ImageBuffer& out = ctx.output();
-    const int nsrc = src.channels();
     for (int y = tile.y0; y < tile.y1; ++y)
         for (int x = tile.x0; x < tile.x1; ++x) {
             const float* sum = sums.data() + (size_t(y - tile.y0) * size_t(tile.width()) + size_t(x - tile.x0)) * nacc;
-            const float* in = src.pixel(x, y);
             float* o = out.pixel(x, y);
-            std::copy(in, in + nsrc, o);  // channels not scattered (Z...) pass through
             // Ordinary images are divided by the coverage that arrived, so flat stays flat at the
             // borders too; a pixel no stain covers (an aperture missing its centre) is 0.
             const float coverage = layout.normalise ? sum[layout.scattered] : 1.0f;
@@ -336,12 +347,54 @@ void ScatterOp::resolve(TileContext& ctx, const ImageBuffer& src, const std::vec
         }
 }
 
+// Film-space values are L * F(I), normalised downstream by dividing by L. Each colour's light
+// arrives with its own L (its pass's stains), so a colour over its own L is its exposure; they
+// are put over one common L, their luminance mix, so FromFilmSpace's single division gives each
+// colour its own. Where a colour's stains brought no light (L_c = 0: outside its rim) it is 0.
+// The channels other than R and B (G, A) come with the G pass's L.
+void ScatterOp::resolveFilmColours(TileContext& ctx, const ScatterPlan& plan, const std::vector<float> (&sums)[3],
+                                   const Layout (&layouts)[3]) {
+    const Box2i& tile = ctx.tile();
+    ImageBuffer& out = ctx.output();
+    size_t lum[3];  // where each pass holds film.L
+    for (size_t c = 0; c < 3; ++c)
+        lum[c] = size_t(std::find(layouts[c].channels.begin(), layouts[c].channels.end(), plan.luminance) -
+                        layouts[c].channels.begin());
+    for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x) {
+            const size_t p = size_t(y - tile.y0) * size_t(tile.width()) + size_t(x - tile.x0);
+            const float* sum[3];
+            float l[3];
+            for (size_t c = 0; c < 3; ++c) {
+                sum[c] = sums[c].data() + p * size_t(layouts[c].composited);
+                l[c] = sum[c][lum[c]];
+            }
+            const float mixed = float(kPaperLuminance[0] * l[0] + kPaperLuminance[1] * l[1] + kPaperLuminance[2] * l[2]);
+            float* o = out.pixel(x, y);
+            for (size_t c = 0; c < 3; ++c)
+                for (size_t k = 0; k < layouts[c].scattered; ++k)
+                    if (k != lum[c]) o[layouts[c].channels[k]] = l[c] > 0 ? float(double(sum[c][k]) * mixed / l[c]) : 0.0f;
+            o[plan.luminance] = mixed;
+        }
+}
+
+void ScatterOp::scatterPerColour(ScatterPlan& plan, const ImageInfo& input, const std::string& why) const {
+    const auto scattered = [&](const char* name) {
+        const int c = input.channelIndex(name);
+        return c >= 0 && std::find(plan.scattered.begin(), plan.scattered.end(), c) != plan.scattered.end() ? c : -1;
+    };
+    plan.rgb = {scattered("R"), scattered("G"), scattered("B")};
+    plan.luminance = plan.filmSpace ? scattered(kFilmLuminance) : -1;
+    if (plan.rgb[0] < 0 || plan.rgb[1] < 0 || plan.rgb[2] < 0 || (plan.filmSpace && plan.luminance < 0))
+        fail(why + " scatters R, G and B through their own stains: the input has no R, G and B channels to scatter");
+    plan.perColour = true;
+}
+
 void ScatterOp::compute(TileContext& ctx, const Plan& opPlan) const {
     const ScatterPlan& plan = planAs<ScatterPlan>(opPlan);
     const Box2i& tile = ctx.tile();
-    StainField field;
-    field.region = intersect(inputRegion(0, tile, plan), ctx.inputInfo(0).dataWindow);
-    const ImageBuffer src = ctx.input(0, field.region);
+    const Box2i region = intersect(inputRegion(0, tile, plan), ctx.inputInfo(0).dataWindow);
+    const ImageBuffer src = ctx.input(0, region);
     // The accumulator needs finite values. Film space is sanitised already (ToFilmSpace); here the
     // same policy holds for ordinary images, counted for the tile's own pixels. A tile holding
     // such values is never passed through, so the result cannot depend on the tiling.
@@ -352,25 +405,50 @@ void ScatterOp::compute(TileContext& ctx, const Plan& opPlan) const {
     sanitiser.report(ctx);
     const bool clean = sanitiser.replaced() == 0;
     if (plan.reach == 0 && clean) return ctx.forwardInput(0);
-    field.perPixel.assign(size_t(field.region.area()), &identityStain());
-    if (plan.reach > 0) stains(ctx, opPlan, src, field);
+    const int passes = plan.perColour ? 3 : 1;
+    StainField fields[3];
     // Simulate only what is called for: if every stain reaching this tile is the source pixel
     // itself, the tile is its input, bit for bit.
-    const bool allFull = std::all_of(field.scaleShift.begin(), field.scaleShift.end(), [](uint8_t k) { return k == 0; });
-    const bool unblended = std::all_of(field.blend.begin(), field.blend.end(),
-                                       [](const StainField::Blend& b) { return !b.next; });
-    if (clean && allFull && unblended &&
-        std::all_of(field.perPixel.begin(), field.perPixel.end(), [](const Stain* s) { return isIdentity(*s); }))
-        return ctx.forwardInput(0);
+    bool identity = clean;
+    for (int pass = 0; pass < passes; ++pass) {
+        StainField& field = fields[pass];
+        field.region = region;
+        field.colour = plan.perColour ? pass : -1;
+        field.perPixel.assign(size_t(region.area()), &identityStain());
+        if (plan.reach > 0) stains(ctx, opPlan, src, field);
+        identity = identity &&
+                   std::all_of(field.scaleShift.begin(), field.scaleShift.end(), [](uint8_t k) { return k == 0; }) &&
+                   std::all_of(field.blend.begin(), field.blend.end(), [](const StainField::Blend& b) { return !b.next; }) &&
+                   std::all_of(field.perPixel.begin(), field.perPixel.end(), [](const Stain* s) { return isIdentity(*s); });
+    }
+    if (identity) return ctx.forwardInput(0);
 
-    Layout layout;
-    layout.channels = plan.scattered;
-    layout.scattered = plan.scattered.size();
-    layout.normalise = !plan.filmSpace && ordinary_ == OrdinaryInput::Normalise;
-    layout.composited = int(layout.scattered) + (layout.normalise ? 1 : 0);
-    layout.accumulated = layout.composited;
-    if (field.layers > 1) layout.opacity = layout.accumulated++;
-    resolve(ctx, src, compositeLayers(ctx, field, src, tile, groupSources(field, tile), layout), layout);
+    // Channels not scattered (Z...) pass through.
+    ImageBuffer& out = ctx.output();
+    for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x) std::copy(src.pixel(x, y), src.pixel(x, y) + src.channels(), out.pixel(x, y));
+    const bool normalise = !plan.filmSpace && ordinary_ == OrdinaryInput::Normalise;
+    auto scatter = [&](const StainField& field, const Layout& layout) {
+        return compositeLayers(ctx, field, src, tile, groupSources(field, tile), layout);
+    };
+    if (!plan.perColour) {
+        const Layout layout = layoutOf(plan.scattered, normalise, fields[0]);
+        return resolve(ctx, scatter(fields[0], layout), layout);
+    }
+    // R and B passes scatter their channel (and on film space the film.L that normalises it); the
+    // G pass everything else.
+    Layout layouts[3];
+    std::vector<float> sums[3];
+    for (size_t c = 0; c < 3; ++c) {
+        std::vector<int> channels;
+        for (int k : plan.scattered)
+            if (c == 1 ? k != plan.rgb[0] && k != plan.rgb[2] : k == plan.rgb[c] || k == plan.luminance)
+                channels.push_back(k);
+        layouts[c] = layoutOf(std::move(channels), normalise, fields[c]);
+        sums[c] = scatter(fields[c], layouts[c]);
+    }
+    if (plan.filmSpace) return resolveFilmColours(ctx, plan, sums, layouts);
+    for (size_t c = 0; c < 3; ++c) resolve(ctx, sums[c], layouts[c]);
 }
 
 }  // namespace filmcomp::nodes

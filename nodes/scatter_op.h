@@ -9,6 +9,7 @@
 
 #include "nodes/kernels/stain.h"
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -51,6 +52,9 @@ struct StainField {
     int layers = 1;                   // > 1: `layer` holds each source pixel's depth layer
     std::vector<uint8_t> layer;
     std::deque<kernels::Stain> owned;
+    // The colour pass the stains are for (ScatterPlan::perColour): 0 R, 1 G, 2 B; -1 = one pass
+    // for every channel.
+    int colour = -1;
 
     const kernels::Stain& keep(kernels::Stain s) { return owned.emplace_back(std::move(s)); }
     // Sends `fraction` of source i's light through `next` (allocating `blend` on first use).
@@ -107,6 +111,11 @@ struct ScatterPlan : Plan {
     bool filmSpace = false;
     int reach = 0;  // the largest |dx|, |dy| any stain of this render reaches; 0 = nothing to do
     ReachGrid cells;  // per-cell reach, when the op measured its sources; else `reach` everywhere
+    // Per-colour scatter (set by scatterPerColour()): R, G and B each go through their own stains
+    // (chromatic aberration, colour apertures), in three passes; see compute().
+    bool perColour = false;
+    std::array<int, 3> rgb{-1, -1, -1};  // input channels R, G, B when perColour
+    int luminance = -1;                  // film space: the input's film.L channel when perColour
 };
 
 // What a scattered image is on ordinary (not film-space) input.
@@ -147,8 +156,12 @@ protected:
     // film-space image that ToFilmSpace weighted; on ordinary images every channel but
     // `keepChannels`, which pass through like Z).
     void resolveChannels(ScatterPlan& plan, const ImageInfo& input, const std::vector<std::string>& keepChannels) const;
-    // Fills field.perPixel for every source pixel of field.region (src holds their pixels).
-    // `plan` is the op's own, made by its prepare().
+    // After resolveChannels(): scatter R, G and B through their own stains, stains() being called
+    // once per colour (StainField::colour). Fails unless R, G and B (and on film space film.L) are
+    // scattered; `why` names what asks for it, for that error.
+    void scatterPerColour(ScatterPlan& plan, const ImageInfo& input, const std::string& why) const;
+    // Fills field.perPixel for every source pixel of field.region (src holds their pixels), for
+    // the colour pass field.colour. `plan` is the op's own, made by its prepare().
     virtual void stains(TileContext& ctx, const Plan& plan, const ImageBuffer& src, StainField& field) const = 0;
 
 private:
@@ -168,8 +181,12 @@ private:
     // The layers composited front to back: sums over the tile.
     std::vector<float> compositeLayers(const TileContext& ctx, const StainField& field, const ImageBuffer& src,
                                        const Box2i& tile, const SourceGroups& groups, const Layout& layout) const;
-    // The tile from its sums: scattered channels replaced, the others passed through.
-    static void resolve(TileContext& ctx, const ImageBuffer& src, const std::vector<float>& sums, const Layout& layout);
+    static Layout layoutOf(std::vector<int> channels, bool normalise, const StainField& field);
+    // The tile's scattered channels of `layout` from its sums (the others are set by the caller).
+    static void resolve(TileContext& ctx, const std::vector<float>& sums, const Layout& layout);
+    // Film space, per colour: each colour's channel over its own pass's film.L, times their mix.
+    static void resolveFilmColours(TileContext& ctx, const ScatterPlan& plan, const std::vector<float> (&sums)[3],
+                                   const Layout (&layouts)[3]);
 
     OrdinaryInput ordinary_;
     bool energy_ = false;

@@ -13,6 +13,8 @@
 #   lens_character.png  examples/lens_character.yaml: iris, anamorphic, mirror, anamorphic mirror
 #                       bokeh (the same 320x180 of skyline from each), 2 x 2
 #   cats_eye.png        examples/lens_character.yaml: optical vignetting over the whole frame
+#   chromatic.png       examples/chromatic.yaml: circle, chromatic aberration, tricolour aperture
+#                       image, both (the same 320x180 of skyline from each), 2 x 2
 # 640 px wide sRGB PNGs; needs a built filmcomp (scripts/build.sh) and oiiotool.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,11 +22,12 @@ bin="${FILMCOMP:-$root/build/bin/filmcomp}"  # FILMCOMP=path picks another build
 out="$root/docs/images"
 [[ -x "$bin" ]] || "$root/scripts/build.sh" >/dev/null
 /usr/bin/python3 "$root/scripts/make_example_plate.py" >/dev/null
+/usr/bin/python3 "$root/scripts/make_colour_aperture.py"
 mkdir -p "$out"
 # oiiotool converts with filmcomp's own colour config, so both agree on "linear" and "sRGB".
 export OCIO="$root/nodes/ocio/config.ocio"
 
-for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character; do
+for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character chromatic; do
   "$bin" render "$root/examples/$scene.yaml" --quiet
 done
 
@@ -52,6 +55,10 @@ oiiotool $(for f in 1 2 3 4; do printf ' %s --ch R,G,B --resize 320x180' "$root/
 oiiotool $(for f in iris anamorphic mirror anamorphic_mirror; do printf ' %s --ch R,G,B --cut 320x180+590+85' "$root/examples/out/lens_$f.exr"; done) \
   --mosaic 2x2 --colorconvert linear sRGB -d uint8 -o "$out/lens_character.png"
 
-for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye; do
+# The same skyline through chromatic.yaml's four per-colour stains, 2 x 2.
+oiiotool $(for f in circle chromatic tricolour tricolour_chromatic; do printf ' %s --ch R,G,B --cut 320x180+590+85' "$root/examples/out/chromatic_$f.exr"; done) \
+  --mosaic 2x2 --colorconvert linear sRGB -d uint8 -o "$out/chromatic.png"
+
+for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye chromatic; do
   printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"
 done

@@ -9,11 +9,7 @@
 #include <vector>
 
 using namespace filmcomp;
-using filmcomp::testing::renderNode;
-using filmcomp::testing::sameBits;
-using filmcomp::testing::sceneFromText;
-using filmcomp::testing::TempDir;
-using filmcomp::testing::writeExr;
+using namespace filmcomp::testing;
 
 namespace {
 

@@ -10,6 +10,8 @@
 #include "nodes/kernels/film_curve.h"
 #include "nodes/kernels/lens_shape.h"
 #include "nodes/kernels/stain.h"
+#include "nodes/kernels/swept_stain.h"
+#include "nodes/motion_path.h"
 #include "nodes/scatter_op.h"
 
 #include <algorithm>
@@ -23,6 +25,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace filmcomp::nodes {
 
@@ -265,13 +268,14 @@ public:
             p.fail("size", "size is the constant diameter used without depth; with depth give curve or camera");
         if (p.has("depth") && !mapsDepth) p.fail("depth", "needs curve or camera to turn depth into a diameter");
         if (!p.has("size") && !mapsDepth) fail("needs size (constant blur) or curve/camera (depth-driven blur)");
+        readMotion(p);
     }
 
-    std::vector<std::string> inputSlots() const override { return {"in", "depth"}; }
+    std::vector<std::string> inputSlots() const override { return {"in", "depth", "vectors"}; }
     std::vector<std::string> filesRead() const override {
         return apertureFile_.empty() ? std::vector<std::string>{} : std::vector<std::string>{apertureFile_};
     }
-    bool inputOptional(size_t slot) const override { return slot == 1; }
+    bool inputOptional(size_t slot) const override { return slot >= 1; }
     // The aperture image as it was decoded, at construction: tiles made from an older shape
     // must not be found by a graph built after the file changed (whose key has the same live
     // file version).
@@ -332,6 +336,11 @@ public:
         int layers = 1;
         double layerFrom = 0, layerTo = 1;  // layer coordinates of the farthest and nearest depth
         std::shared_ptr<CatsEyeStains> catsEye;  // null: no optical vignetting
+        // Motion (a vectors input with some path longer than a pixel): every stain swept along its source's path.
+        bool moving = false;
+        Shutter shutter;
+        int u = -1, v = -1;  // the vector channels
+        int pathReach = 0;   // the longest path's reach, px at full resolution
         bool depthDriven() const { return depthSlot >= 0; }
     };
 
@@ -393,8 +402,9 @@ public:
         for (int shift = 1; shift <= StainField::kMaxScaleShift; ++shift)
             if (p.stainSets[size_t(shift)])
                 p.reach = std::max(p.reach, (p.stainSets[size_t(shift)]->bank.maxReach() + 3) << shift);
-        if (p.depthDriven()) resolveCells(p);
-        if (p.bank->maxReach() == 0) {
+        prepareMotion(ctx, p);
+        if (p.depthDriven() && !p.moving) resolveCells(p);
+        if (p.bank->maxReach() == 0 && !p.moving) {
             std::ostringstream largest;
             largest << std::setprecision(3) << maxDiameter;
             ctx.note(p.depthDriven() ? "every depth is within the depth of field (largest stain " + largest.str() +
@@ -442,6 +452,7 @@ public:
         };
         if (!p.depthDriven()) {
             for (size_t i = 0; i < field.perPixel.size(); ++i) assign(i, size_);
+            if (p.moving) sweep(ctx, p, field);
             return;
         }
         const ImageBuffer depthBuf = p.depthSlot == 0 ? ImageBuffer() : ctx.input(size_t(p.depthSlot), region);
@@ -461,9 +472,88 @@ public:
             assign(i, signedDiameter(p, z));
             if (p.layers > 1) field.layer[i] = uint8_t(layerOf(p, z));
         }
+        if (p.moving) sweep(ctx, p, field);
     }
 
 private:
+    // `vectors`, `vector_channels`, `shutter`: the two keys only mean something with vectors.
+    void readMotion(const NodeParams& p) {
+        if (!p.has("vectors")) {
+            for (const char* key : {"vector_channels", "shutter"})
+                if (p.has(key)) p.fail(key, std::string(key) + " needs vectors (the motion to sweep the stains along)");
+            return;
+        }
+        vectorChannels_ = readVectorChannels(p);
+        const Value* camera = p.find("camera");
+        shutterFromScene_ = camera && camera->isString() && camera->asString() == "scene" && !p.has("shutter");
+        shutter_ = p.at("shutter", [&] { return readShutter(p.value("shutter")); });
+    }
+
+    // The shutter (the node's, or settings.camera's with camera: scene), the vector channels and
+    // the longest path of the frame. Paths are shortened so a swept stain reaches at most
+    // kMaxSweptReach px: the exact accumulator's headroom holds (2 * 1400 + 1)^2 < 2^23 sources
+    // per pixel (exact_accumulator.h). The per-cell reach grid is dropped: a cell's reach would
+    // be its largest stain plus its longest path, which one measure per cell cannot say; every
+    // tile reads as far as the frame's largest swept stain (docs/defocus_motion.md).
+    void prepareMotion(PrepareContext& ctx, DefocusPlan& p) const {
+        if (!ctx.hasInput(2)) return;
+        p.shutter = shutter_;
+        if (shutterFromScene_)
+            if (const Value* s = ctx.settings().camera.find("shutter")) p.shutter = readShutter(*s);
+        const std::string missing = findVectorChannels(ctx.inputInfo(2), vectorChannels_, p.u, p.v);
+        if (!missing.empty()) fail(missing);
+        double longest = 0;
+        scanInput(ctx, 2, [&](int, int, const float* px) {
+            const double speed = std::hypot(double(px[p.u]), double(px[p.v]));
+            if (std::isfinite(speed)) longest = std::max(longest, speed);  // broken vectors: no motion
+        });
+        constexpr int kMaxSweptReach = 1400;
+        p.pathReach = std::min(pathReach(p.shutter, longest), std::max(1, kMaxSweptReach - p.reach));
+        if (pathReach(p.shutter, longest) == 0) {
+            ctx.note("every path is shorter than a pixel: no motion, the stains alone");
+            return;
+        }
+        p.moving = true;
+        p.cells = ReachGrid();
+        // A coarse path is shortened to pathReach >> shift, rounded up by a coarse pixel.
+        p.reach += p.pathReach + (1 << StainField::kMaxScaleShift);
+    }
+
+    // Each source's stain (and its blend's) swept along the path the source travels. A source
+    // whose path is under a pixel keeps its stain. Coarse sources move in coarse pixels. Shared
+    // per tile: one path per (motion, resolution), one swept stain per (stain, path).
+    void sweep(TileContext& ctx, const DefocusPlan& p, StainField& field) const {
+        const Box2i& region = field.region;
+        const ImageBuffer vectors = ctx.input(2, region);
+        struct PairHash {
+            size_t operator()(const std::pair<const void*, const void*>& k) const {
+                return std::hash<const void*>()(k.first) * 0x9e3779b97f4a7c15ull ^ std::hash<const void*>()(k.second);
+            }
+        };
+        std::unordered_map<uint64_t, const Stain*> paths[StainField::kResolutions];
+        std::unordered_map<std::pair<const void*, const void*>, const Stain*, PairHash> swept;
+        const auto sweptAlong = [&](const Stain* stain, const Stain& path) {
+            const Stain*& made = swept[{stain, &path}];
+            if (!made) made = &field.keep(kernels::sweptStain(*stain, path));
+            return made;
+        };
+        size_t i = 0;
+        for (int y = region.y0; y < region.y1; ++y)
+            for (int x = region.x0; x < region.x1; ++x, ++i) {
+                const PixelMotion m = pixelMotion(vectors.pixel(x, y), p.u, p.v);
+                const int shift = field.scaleShift.empty() ? 0 : field.scaleShift[i];
+                const Stain*& path = paths[shift][m.key];
+                if (!path) {
+                    const double scale = 1.0 / double(1 << shift);
+                    // +v is up on screen.
+                    path = &field.keep(pathStain(p.shutter, m.u * scale, -double(m.v) * scale, p.pathReach * scale));
+                }
+                if (path->pixelCount <= 1) continue;
+                field.perPixel[i] = sweptAlong(field.perPixel[i], *path);
+                if (!field.blend.empty() && field.blend[i].next) field.blend[i].next = sweptAlong(field.blend[i].next, *path);
+            }
+    }
+
     // Where each source of `region` takes its depth from (an index into the region; empty: its
     // own), by the depth_edges rule.
     std::vector<uint32_t> depthSources(const TileContext& ctx, const DefocusPlan& p, const ImageBuffer& src,
@@ -607,6 +697,9 @@ private:
     kernels::DepthEdges depthEdges_;
     kernels::StainEdge stainEdge_;
     defocus::DepthMapping mapping_;
+    std::vector<std::string> vectorChannels_;  // empty without vectors
+    Shutter shutter_;
+    bool shutterFromScene_ = false;  // camera: scene and no shutter of its own: settings.camera's, if it has one
 
     std::array<double, StainField::kMaxScaleShift> coarseFrom_{};  // 0: never at that coarser resolution
 };
@@ -649,6 +742,11 @@ NodeType defocusNodeType() {
                           "the near surface its colour shows (from 0.2 on); also snaps an anti-aliased Z's in-between "
                           "depths. nearest: the nearest depth around (a 1 px min-filter). none: its own depth "
                           "(docs/depth_edges.md)"),
+        ParamSpec::optionalInput("vectors",
+                                 "motion: node with u, v in px per frame (+v up on screen); each pixel's stain is swept "
+                                 "along the path it travels while the shutter is open (docs/defocus_motion.md)"),
+        vectorChannelsSpec(),
+        shutterSpec().note("with camera: scene, settings.camera.shutter when it has one"),
         ParamSpec::boolean("antialias", false,
                            "stain edges weigh each pixel's area coverage of the aperture and diameters between "
                            "levels blend the two nearest (docs/antialias.md); false = the paper's binary masks, "

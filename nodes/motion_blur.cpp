@@ -1,29 +1,16 @@
 #include "nodes/motion_blur.h"
 
-#include "nodes/channels.h"
 #include "nodes/kernels/segment.h"
+#include "nodes/motion_path.h"
 #include "nodes/scatter_op.h"
 
 #include <cmath>
-#include <cstring>
 #include <optional>
 #include <unordered_map>
 
 namespace filmcomp::nodes {
 
 namespace {
-
-struct Shutter {
-    double open = 0, close = 0;  // in frames
-    double duration() const { return close - open; }
-};
-
-Shutter readShutter(const Value& v) {
-    std::vector<double> s = v.asNumbers();
-    if (s.size() != 2 || !std::isfinite(s[0]) || !std::isfinite(s[1]) || s[1] < s[0])
-        throw Error("shutter is [open, close] in frames with open <= close", v.where);
-    return {s[0], s[1]};
-}
 
 class MotionBlur final : public ScatterOp {
 public:
@@ -37,8 +24,7 @@ public:
             const kernels::Direction d = kernels::screenDirection(p.number("angle"));
             constantStreak_ = {length * d.dx, length * d.dy};
         }
-        for (const Value& name : p.value("vector_channels").asList()) vectorChannels_.push_back(name.asString());
-        if (vectorChannels_.size() != 2) p.fail("vector_channels", "expected two channel names [u, v]");
+        vectorChannels_ = readVectorChannels(p);
         if (const Value* camera = p.find("camera")) {
             if (!camera->isString() || camera->asString() != "scene")
                 p.fail("camera", "MotionBlur takes 'camera: scene' (the shutter of settings.camera)");
@@ -83,11 +69,8 @@ public:
             p.reach = p.streak.reach;
         } else {
             const ImageInfo& info = ctx.inputInfo(1);
-            p.u = info.channelIndex(vectorChannels_[0]);
-            p.v = info.channelIndex(vectorChannels_[1]);
-            if (p.u < 0 || p.v < 0)
-                fail(noChannel("the vectors input", vectorChannels_[p.u < 0 ? 0 : 1], info) +
-                     ": vector_channels names the two holding the motion");
+            const std::string missing = findVectorChannels(info, vectorChannels_, p.u, p.v);
+            if (!missing.empty()) fail(missing);
             // The reach is the longest path of this frame, and of each cell.
             double longest = 0;
             p.cells = ReachGrid(ctx.inputInfo(0).dataWindow);
@@ -97,9 +80,9 @@ public:
                 p.cells.add(x, y, std::isfinite(speed) ? speed : 0.0, false);
                 if (std::isfinite(speed)) longest = std::max(longest, speed);  // broken vectors: no motion
             });
-            p.reach = reachOf(p.shutter, longest);
+            p.reach = pathReach(p.shutter, longest);
             p.cells.resolve([&](double fastest) {
-                const int reach = reachOf(p.shutter, fastest);
+                const int reach = pathReach(p.shutter, fastest);
                 return ReachGrid::CellStains{reach, reach == 0};
             });
         }
@@ -119,42 +102,17 @@ public:
         size_t i = 0;
         for (int y = field.region.y0; y < field.region.y1; ++y)
             for (int x = field.region.x0; x < field.region.x1; ++x, ++i) {
-                const float* px = vectors.pixel(x, y);
-                float u = px[p.u], v = px[p.v];
-                if (!std::isfinite(u) || !std::isfinite(v)) u = v = 0;  // no motion where vectors are broken
-                uint32_t bu, bv;
-                std::memcpy(&bu, &u, 4);
-                std::memcpy(&bv, &v, 4);
-                const kernels::Stain*& path = paths[(uint64_t(bu) << 32) | bv];
-                if (!path) path = &field.keep(pathStain(p, u, -double(v)));  // +v is up on screen
+                const PixelMotion m = pixelMotion(vectors.pixel(x, y), p.u, p.v);
+                const kernels::Stain*& path = paths[m.key];
+                if (!path) path = &field.keep(pathStain(p, m.u, -double(m.v)));  // +v is up on screen
                 field.perPixel[i] = path;
             }
     }
 
 private:
-    // How far a pixel moving `speed` pixels per frame reaches: 0 for a path shorter than a pixel,
-    // which leaves its pixel untouched.
-    // The margin keeps a path pathStain() finds a pixel long, by rounding, out of reach 0.
-    static int reachOf(const Shutter& shutter, double speed) {
-        if (speed * shutter.duration() < 1 - 1e-6) return 0;
-        const double extent = speed * std::max(std::fabs(shutter.open), std::fabs(shutter.close));
-        return int(std::min(std::ceil(extent) + 1, kernels::kMaxStainDiameter));
-    }
-
-    // The path of a pixel moving (dx, dy) pixels per frame during the shutter interval; a path
-    // shorter than one pixel leaves the pixel untouched. Longer paths than the plan's reach
-    // (when it has one) are shortened to it.
+    // Paths longer than the plan's reach (when it has one) are shortened to it.
     static kernels::Stain pathStain(const MotionPlan& p, double dx, double dy) {
-        const Shutter& shutter = p.shutter;
-        double ax = dx * shutter.open, ay = dy * shutter.open, bx = dx * shutter.close, by = dy * shutter.close;
-        if (std::max(std::fabs(bx - ax), std::fabs(by - ay)) < 1) return kernels::identityStain();
-        const double limit = p.reach > 0 ? double(p.reach) : kernels::kMaxStainDiameter;
-        const double far = std::max({std::fabs(ax), std::fabs(ay), std::fabs(bx), std::fabs(by)});
-        if (far > limit) {
-            const double s = limit / far;
-            ax *= s, ay *= s, bx *= s, by *= s;
-        }
-        return kernels::segmentStain(ax, ay, bx, by, [](double) { return 1.0f; });
+        return nodes::pathStain(p.shutter, dx, dy, p.reach > 0 ? double(p.reach) : kernels::kMaxStainDiameter);
     }
 
     std::optional<std::pair<double, double>> constantStreak_;  // (dx, dy) over the whole shutter
@@ -172,10 +130,8 @@ NodeType motionBlurNodeType() {
             .range(0, kernels::kMaxStainDiameter, "px"),
         ParamSpec::number("angle", 0, "constant motion: direction, degrees counter-clockwise from +x on screen"),
         ParamSpec::optionalInput("vectors", "per-pixel motion: node with u, v in px per frame (+v up on screen)"),
-        ParamSpec::list("vector_channels", Value::List{"u", "v"}, "names of the vector channels"),
-        ParamSpec::list("shutter", Value::List{-0.25, 0.25},
-                        "[open, close] in frames: the default centres the streak on the pixel, [0, 0.5] puts it "
-                        "ahead"),
+        vectorChannelsSpec(),
+        shutterSpec(),
         ParamSpec::string("camera", {}, "'scene': take the shutter from settings.camera.shutter")};
     for (ParamSpec& spec : ScatterOp::scatterParamSpecs(OrdinaryInput::Normalise)) params.push_back(std::move(spec));
     return {"MotionBlur",

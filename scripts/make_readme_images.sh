@@ -13,6 +13,8 @@
 #   lens_character.png  examples/lens_character.yaml: iris, anamorphic, mirror, anamorphic mirror
 #                       bokeh (the same 320x180 of skyline from each), 2 x 2
 #   cats_eye.png        examples/lens_character.yaml: optical vignetting over the whole frame
+#   defocus_motion.png  examples/defocus_motion.yaml: near lamps passing a still wall, Defocus
+#                       with vectors (left) | Defocus then MotionBlur (right)
 # 640 px wide sRGB PNGs; needs a built filmcomp (scripts/build.sh) and oiiotool.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,11 +22,12 @@ bin="${FILMCOMP:-$root/build/bin/filmcomp}"  # FILMCOMP=path picks another build
 out="$root/docs/images"
 [[ -x "$bin" ]] || "$root/scripts/build.sh" >/dev/null
 /usr/bin/python3 "$root/scripts/make_example_plate.py" >/dev/null
+/usr/bin/python3 "$root/scripts/make_defocus_motion_plate.py"
 mkdir -p "$out"
 # oiiotool converts with filmcomp's own colour config, so both agree on "linear" and "sRGB".
 export OCIO="$root/nodes/ocio/config.ocio"
 
-for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character; do
+for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character defocus_motion; do
   "$bin" render "$root/examples/$scene.yaml" --quiet
 done
 
@@ -52,6 +55,11 @@ oiiotool $(for f in 1 2 3 4; do printf ' %s --ch R,G,B --resize 320x180' "$root/
 oiiotool $(for f in iris anamorphic mirror anamorphic_mirror; do printf ' %s --ch R,G,B --cut 320x180+590+85' "$root/examples/out/lens_$f.exr"; done) \
   --mosaic 2x2 --colorconvert linear sRGB -d uint8 -o "$out/lens_character.png"
 
-for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye; do
+# Joint | chained, each 640x360 halved to 320x180 side by side.
+oiiotool "$root/examples/out/defocus_motion_joint.exr" --ch R,G,B --resize 320x180 \
+  "$root/examples/out/defocus_motion_chained.exr" --ch R,G,B --resize 320x180 \
+  --mosaic 2x1 --colorconvert linear sRGB -d uint8 -o "$out/defocus_motion.png"
+
+for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye defocus_motion; do
   printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"
 done

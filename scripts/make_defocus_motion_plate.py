@@ -39,7 +39,7 @@ def main():
     # The wall's lights: a regular grid, warm and cool.
     for j in range(24, H, 48):
         for i in range(20, W, 40):
-            colour = (6.0, 4.0, 2.0) if (i // 40 + j // 48) % 2 else (2.0, 3.5, 6.0)
+            colour = (0.6, 0.4, 0.2) if (i // 40 + j // 48) % 2 else (0.2, 0.35, 0.6)
             rgb[j, i] = colour
     vectors = np.zeros((H, W, 2))
     # The near object: a dark bar with five lamps, in the left half so its sweep stays in frame.
@@ -49,7 +49,7 @@ def main():
     vectors[bar] = SPEED
     for i in range(135, 300, 38):
         lamp = (np.abs(x - i) <= 1) & (np.abs(y - 214) <= 1)
-        rgb[lamp] = (40.0, 30.0, 18.0)
+        rgb[lamp] = (0.95, 0.6, 0.25)
     write(os.path.join(ROOT, "examples", "defocus_motion_plate.exr"), np.dstack([rgb, depth]), ["R", "G", "B", "Z"])
     write(os.path.join(ROOT, "examples", "defocus_motion_vectors.exr"), vectors, ["u", "v"])
 

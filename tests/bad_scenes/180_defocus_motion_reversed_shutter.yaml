@@ -1,5 +1,5 @@
-# expect: X
-# at: 0:0
+# expect: node 'blur': 'shutter': shutter is [open, close] in frames with open <= close
+# at: 6:101
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -1,5 +1,5 @@
-# expect: X
-# at: 0:0
+# expect: node 'blur': the vectors input has no channel 'u' (it has Z): vector_channels names the two holding the motion
+# at: 7:5
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -1,5 +1,5 @@
-# expect: X
-# at: 0:0
+# expect: node 'blur': 'shutter': shutter needs vectors (the motion to sweep the stains along)
+# at: 6:60
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -1,5 +1,5 @@
-# expect: X
-# at: 0:0
+# expect: node 'blur': 'vector_channels': expected two channel names [u, v]
+# at: 6:84
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -1,5 +1,5 @@
-# expect: X
-# at: 0:0
+# expect: node 'blur': 'vector_channels': vector_channels needs vectors (the motion to sweep the stains along)
+# at: 6:68
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

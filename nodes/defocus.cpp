@@ -746,7 +746,7 @@ NodeType defocusNodeType() {
                                  "motion: node with u, v in px per frame (+v up on screen); each pixel's stain is swept "
                                  "along the path it travels while the shutter is open (docs/defocus_motion.md)"),
         vectorChannelsSpec(),
-        shutterSpec().note("with camera: scene, settings.camera.shutter when it has one"),
+        shutterSpec("; with camera: scene and no shutter, settings.camera.shutter when it has one"),
         ParamSpec::boolean("antialias", false,
                            "stain edges weigh each pixel's area coverage of the aperture and diameters between "
                            "levels blend the two nearest (docs/antialias.md); false = the paper's binary masks, "

@@ -20,10 +20,10 @@ ParamSpec vectorChannelsSpec() {
     return ParamSpec::list("vector_channels", Value::List{"u", "v"}, "names of the vector channels");
 }
 
-ParamSpec shutterSpec() {
+ParamSpec shutterSpec(const std::string& more) {
     return ParamSpec::list("shutter", Value::List{-0.25, 0.25},
                            "[open, close] in frames: the default centres the streak on the pixel, [0, 0.5] puts it "
-                           "ahead");
+                           "ahead" + more);
 }
 
 std::vector<std::string> readVectorChannels(const NodeParams& p) {

@@ -20,9 +20,10 @@ struct Shutter {
 // [open, close] in frames, open <= close; an Error at the value otherwise.
 Shutter readShutter(const Value& v);
 
-// The parameters `vector_channels` and `shutter`, as both ops document them.
+// The parameters `vector_channels` and `shutter`, as both ops document them (`more`: what the
+// op adds about its shutter).
 ParamSpec vectorChannelsSpec();
-ParamSpec shutterSpec();
+ParamSpec shutterSpec(const std::string& more = "");
 // `vector_channels`: exactly two names [u, v].
 std::vector<std::string> readVectorChannels(const NodeParams& p);
 

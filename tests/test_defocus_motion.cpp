@@ -51,11 +51,16 @@ TEST(DefocusMotion, SingleLightSweepsTheDiscIntoACapsule) {
     // The disc reaches 10 rows up and down (10 / 10.5 inside, 11 / 10.5 outside), all along.
     for (int dy : {-10, 10}) EXPECT_GT(out.pixel(kCx, kCy + dy)[0], 0.f);
     for (int dy : {-11, 11}) EXPECT_EQ(out.pixel(kCx, kCy + dy)[0], 0.f);
-    // The stadium: a disc of radius 10.5 plus a 21 x 20 rectangle, 766 px^2; the pixel count of
-    // its rasterisation is within a perimeter's worth of rounding of it.
+    // The capsule: each of the disc's 21 rows widened by the 19 further path pixels, so its
+    // pixels are the disc's lattice points (x^2 + y^2 <= 10.5^2; none lies within 1% of the
+    // circle) plus 21 x 19; near the stadium's area pi r^2 + 2 r L = 766.
+    int disc = 0;
+    for (int y = -11; y <= 11; ++y)
+        for (int x = -11; x <= 11; ++x) disc += x * x + y * y <= 10.5 * 10.5;
     int lit = 0;
     for (int y = 0; y < kH; ++y)
         for (int x = 0; x < kW; ++x) lit += out.pixel(x, y)[0] > 0.f;
+    EXPECT_EQ(lit, disc + 21 * 19);
     EXPECT_NEAR(lit, M_PI * 10.5 * 10.5 + 21 * 20, 25);
 }
 
@@ -144,13 +149,36 @@ TEST(DefocusMotion, TileSizeAndThreadCountChangeNoBit) {
     const MovingPlate m = movingPlate(dir, 24, 9);
     for (const std::string& params : {kDefocus, kDefocus + ", antialias: true, depth_edges: nearest",
                                      std::string("type: Defocus, in: film, curve: {points: [[1, 0], [4, 3], [10, 40]]}, quality: multires, "
-                                                     "aperture: {blades: 0, cats_eye: 0.5}")}) {
+                                                     "aperture: {blades: 0, cats_eye: 0.5}"),
+                                     // A lens: stains in front of the focal plane are flipped.
+                                     std::string("type: Defocus, in: film, antialias: true, camera: {focal_length_mm: 50, "
+                                                 "fstop: 0.7, focus_distance: 4, sensor_width_mm: 36}")}) {
         const Scene s = sceneFromText(m.head + "  - {id: out, " + params + ", vectors: vec}\n");
         const ImageBuffer reference = renderNode(s, "out", 1, 128);
         for (int threads : {1, 2})
             for (int tile : {16, 32, 256})
                 EXPECT_TRUE(sameBits(reference, renderNode(s, "out", threads, tile))) << params << " " << threads << "/" << tile;
     }
+}
+
+}  // namespace
+
+namespace {
+
+// camera: scene takes the scene camera's shutter too, unless the node gives its own.
+TEST(DefocusMotion, SceneCameraGivesTheShutter) {
+    TempDir dir;
+    const MovingPlate m = movingPlate(dir, 24, 9);
+    const std::string lens = "focal_length_mm: 50, fstop: 0.7, focus_distance: 4, sensor_width_mm: 36";
+    const auto scene = [&](const std::string& settings, const std::string& params) {
+        std::string head = m.head;
+        head.insert(head.find("nodes:"), "settings: {camera: {" + lens + settings + "}}\n");
+        return sceneFromText(head + "  - {id: out, type: Defocus, in: film, vectors: vec, " + params + "}\n");
+    };
+    const ImageBuffer given = renderNode(scene("", "camera: {" + lens + "}, shutter: [0, 0.5]"), "out");
+    EXPECT_TRUE(sameBits(given, renderNode(scene(", shutter: [0, 0.5]", "camera: scene"), "out")));
+    EXPECT_FALSE(sameBits(given, renderNode(scene("", "camera: scene"), "out")));  // the default [-0.25, 0.25]
+    EXPECT_TRUE(sameBits(given, renderNode(scene(", shutter: [-1, 1]", "camera: scene, shutter: [0, 0.5]"), "out")));
 }
 
 }  // namespace

@@ -173,12 +173,15 @@ TEST(DefocusMotion, SceneCameraGivesTheShutter) {
     const auto scene = [&](const std::string& settings, const std::string& params) {
         std::string head = m.head;
         head.insert(head.find("nodes:"), "settings: {camera: {" + lens + settings + "}}\n");
-        return sceneFromText(head + "  - {id: out, type: Defocus, in: film, vectors: vec, " + params + "}\n");
+        const Scene s = sceneFromText(head + "  - {id: out, type: Defocus, in: film, vectors: vec, " + params + "}\n");
+        RenderOptions o = filmcomp::testing::isolatedOptions(0, 128);
+        o.settings.camera = s.settings.camera;
+        return Engine(s.graph, o).render("out");
     };
-    const ImageBuffer given = renderNode(scene("", "camera: {" + lens + "}, shutter: [0, 0.5]"), "out");
-    EXPECT_TRUE(sameBits(given, renderNode(scene(", shutter: [0, 0.5]", "camera: scene"), "out")));
-    EXPECT_FALSE(sameBits(given, renderNode(scene("", "camera: scene"), "out")));  // the default [-0.25, 0.25]
-    EXPECT_TRUE(sameBits(given, renderNode(scene(", shutter: [-1, 1]", "camera: scene, shutter: [0, 0.5]"), "out")));
+    const ImageBuffer given = scene("", "camera: {" + lens + "}, shutter: [0, 0.5]");
+    EXPECT_TRUE(sameBits(given, scene(", shutter: [0, 0.5]", "camera: scene")));
+    EXPECT_FALSE(sameBits(given, scene("", "camera: scene")));  // the default [-0.25, 0.25]
+    EXPECT_TRUE(sameBits(given, scene(", shutter: [-1, 1]", "camera: scene, shutter: [0, 0.5]")));
 }
 
 }  // namespace

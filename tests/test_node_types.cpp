@@ -125,6 +125,9 @@ protected:
               {{"antialias", true},
                {"curve", Value::map({{"points", Value::List{Value::List{0.2, 0}, Value::List{0.4, 12}}}})}},
               {{"curve", Value::map({{"points", Value::List{Value::List{0.2, 0}, Value::List{0.4, 12}}}})}},
+              // Stains swept along src's motion vectors (docs/defocus_motion.md).
+              {{"vectors", "src"}, {"antialias", true},
+               {"curve", Value::map({{"points", Value::List{Value::List{0.2, 0}, Value::List{0.4, 12}}}})}},
               {{"camera", camera}},
               // The focus and depth controls: a focus point, a range kept sharp, normalised depth
               // (src's Z is its G, 0.25 .. 2.6) and the focal plane setup.
@@ -176,6 +179,7 @@ protected:
             {"Defocus.curve", {Value::map({{"points", Value::List{Value::List{0.2, 3}, Value::List{0.4, 6}}}})}},
             {"Defocus.camera", {"scene"}},
             {"Defocus.focus_point", {Value(Value::List{40, 10})}},
+            {"Defocus.vector_channels", {Value(Value::List{"R", "G"})}},
             {"MotionBlur.vector_channels", {Value(Value::List{"R", "G"})}},
             {"MotionBlur.camera", {"scene"}},
             {"Flare.glow", {Value::map({{"size", 5}})}},

@@ -15,6 +15,8 @@
 #   cats_eye.png        examples/lens_character.yaml: optical vignetting over the whole frame
 #   chromatic.png       examples/chromatic.yaml: circle, chromatic aberration, tricolour aperture
 #                       image, both (the same 320x180 of skyline from each), 2 x 2
+#   defocus_motion.png  examples/defocus_motion.yaml: near lamps passing a still wall, Defocus
+#                       with vectors (left) | Defocus then MotionBlur (right)
 # 640 px wide sRGB PNGs; needs a built filmcomp (scripts/build.sh) and oiiotool.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -23,11 +25,12 @@ out="$root/docs/images"
 [[ -x "$bin" ]] || "$root/scripts/build.sh" >/dev/null
 /usr/bin/python3 "$root/scripts/make_example_plate.py" >/dev/null
 /usr/bin/python3 "$root/scripts/make_colour_aperture.py"
+/usr/bin/python3 "$root/scripts/make_defocus_motion_plate.py"
 mkdir -p "$out"
 # oiiotool converts with filmcomp's own colour config, so both agree on "linear" and "sRGB".
 export OCIO="$root/nodes/ocio/config.ocio"
 
-for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character chromatic; do
+for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character chromatic defocus_motion; do
   "$bin" render "$root/examples/$scene.yaml" --quiet
 done
 
@@ -59,6 +62,11 @@ oiiotool $(for f in iris anamorphic mirror anamorphic_mirror; do printf ' %s --c
 oiiotool $(for f in circle chromatic tricolour tricolour_chromatic; do printf ' %s --ch R,G,B --cut 320x180+590+85' "$root/examples/out/chromatic_$f.exr"; done) \
   --mosaic 2x2 --colorconvert linear sRGB -d uint8 -o "$out/chromatic.png"
 
-for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye chromatic; do
+# Joint | chained, each 640x360 halved to 320x180 side by side.
+oiiotool "$root/examples/out/defocus_motion_joint.exr" --ch R,G,B --resize 320x180 \
+  "$root/examples/out/defocus_motion_chained.exr" --ch R,G,B --resize 320x180 \
+  --mosaic 2x1 --colorconvert linear sRGB -d uint8 -o "$out/defocus_motion.png"
+
+for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye chromatic defocus_motion; do
   printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"
 done

@@ -108,16 +108,16 @@ ApertureShape readAperture(const NodeParams& p) {
     try {
         size_t outlineKeys = 0;  // those of bezier / image, which take only the lens keys beside them
         for (const auto& [key, v] : a.asMap()) {
-            if (key == "aspect" || key == "inner_radius" || key == "cats_eye") continue;
+            if (key == "aspect" || key == "inner_radius" || key == "cats_eye" || key == "profile") continue;
             ++outlineKeys;
             if (key != "blades" && key != "rotation" && key != "roundness" && key != "bezier" && key != "image")
                 throw Error("unknown aperture key '" + key +
-                                "' (blades, rotation, roundness | bezier | image; aspect, inner_radius, cats_eye with any)",
+                                "' (blades, rotation, roundness | bezier | image; aspect, inner_radius, cats_eye, profile with any)",
                             v.where);
         }
         const kernels::LensShape lens = readLensShape(a);
         if (const Value* bezier = a.find("bezier")) {
-            if (outlineKeys != 1) throw Error("'bezier' stands alone in an aperture (but for aspect, inner_radius, cats_eye)", bezier->where);
+            if (outlineKeys != 1) throw Error("'bezier' stands alone in an aperture (but for aspect, inner_radius, cats_eye, profile)", bezier->where);
             kernels::BezierPath path;
             for (const Value& pt : bezier->asList()) {
                 std::vector<double> xy = pt.asNumbers();
@@ -129,7 +129,7 @@ ApertureShape readAperture(const NodeParams& p) {
             return ApertureShape::fromBezier(shaped(path, lens, a));
         }
         if (const Value* image = a.find("image")) {
-            if (outlineKeys != 1) throw Error("'image' stands alone in an aperture (but for aspect, inner_radius, cats_eye)", image->where);
+            if (outlineKeys != 1) throw Error("'image' stands alone in an aperture (but for aspect, inner_radius, cats_eye, profile)", image->where);
             const kernels::ApertureMask mask = shaped(apertureFromImage(apertureImageFile(p), image->where), lens, a);
             return ApertureShape::fromMask(mask.width, mask.height, mask.inside);
         }
@@ -159,6 +159,29 @@ double readCatsEye(const NodeParams& p) {
         throw Error("'aperture': cats_eye goes from 0 (no vignetting) to 1, got " + amount->canonical(), amount->where,
                     p.decl().id);
     return x;
+}
+
+// `profile` of the aperture map: a preset's name or [[r, w], ...] (stain_profile.h); flat without it.
+kernels::StainProfile readProfile(const NodeParams& p) {
+    const Value* profile = p.value("aperture").find("profile");
+    if (!profile) return {};
+    try {
+        if (!profile->isList()) return kernels::StainProfile::preset(profile->asString());
+        std::vector<kernels::ProfilePoint> points;
+        for (const Value& point : profile->asList()) {
+            const std::vector<double> rw = point.asNumbers();
+            if (rw.size() != 2) throw Error("each profile point is [r, w]", point.where);
+            if (!(rw[0] >= 0 && rw[0] <= 1)) throw Error("a profile's r goes from 0 (the centre) to 1 (the outline)", point.where);
+            points.push_back({rw[0], rw[1]});
+        }
+        return kernels::StainProfile::fromPoints(std::move(points));
+    } catch (const kernels::BadProfile& e) {
+        const bool atPoint = profile->isList() && e.point < profile->asList().size();
+        throw Error("'aperture': " + std::string(e.what()), atPoint ? profile->asList()[e.point].where : profile->where,
+                    p.decl().id);
+    } catch (const Error& e) {
+        throw Error("'aperture': " + e.message(), e.where().known() ? e.where() : profile->where, p.decl().id);
+    }
 }
 
 // The cat's-eye cut stains of one render, shared by its tiles. A source's cut depends only on
@@ -251,6 +274,7 @@ public:
           mapping_(p) {
         occlusionLayers_ = p.boolean("occlusion") ? p.integer("depth_layers") : 1;
         catsEye_ = readCatsEye(p);
+        profile_ = readProfile(p);
         depthEdges_ = kernels::depthEdgesFromName(p.string("depth_edges"));
         stainEdge_ = p.boolean("antialias") ? kernels::StainEdge::Coverage : kernels::StainEdge::Binary;
         // Preview's fewer levels are its own default; levels given are kept.
@@ -313,7 +337,7 @@ public:
         }
         // Built without the lock: another render may build the same set meanwhile, which only
         // costs time.
-        StainBank bank(shape_, diameter, levels_, stainEdge_);
+        StainBank bank(shape_, diameter, levels_, stainEdge_, profile_);
         std::vector<Stain> flipped = withLens ? flipAll(bank) : std::vector<Stain>{};
         auto made = std::make_shared<const StainSet>(StainSet{std::move(bank), std::move(flipped)});
         std::lock_guard<std::mutex> lock(mutex);
@@ -598,12 +622,13 @@ private:
     std::string apertureFile_;     // "" unless the aperture is an image
     std::string apertureVersion_;  // fileVersion() of it when shape_ was read
     ApertureShape shape_;
-    std::string apertureKey_;  // what makes shape_, for stainSet()
+    std::string apertureKey_;  // what makes shape_ and profile_ (the whole aperture map), for stainSet()
     int levels_;
     double size_ = 0;
     std::optional<double> maxSize_;
     int occlusionLayers_;  // 1 = no occlusion (the paper)
     double catsEye_ = 0;   // optical vignetting, 0 = none
+    kernels::StainProfile profile_;  // the stains' brightness profile, flat = none
     kernels::DepthEdges depthEdges_;
     kernels::StainEdge stainEdge_;
     defocus::DepthMapping mapping_;
@@ -622,8 +647,11 @@ NodeType defocusNodeType() {
         ParamSpec::map("aperture", Value::map({{"blades", 6}, {"rotation", 0}, {"roundness", 0}}),
                        "{blades: N (0 = circle), rotation: deg CCW, roundness: 0..1; a key left out keeps its "
                        "default} | {bezier: [[x, y], ...]} | {image: FILE}; each also takes aspect: stain height / width "
-                       "(anamorphic ovals, 1), inner_radius: 0..1 of the radius (a mirror lens's rings, 0) and cats_eye: "
-                       "0..1 (optical vignetting: cut by a circle moved towards the frame's centre, 0)"),
+                       "(anamorphic ovals, 1), inner_radius: 0..1 of the radius (a mirror lens's rings, 0), cats_eye: "
+                       "0..1 (optical vignetting: cut by a circle moved towards the frame's centre, 0) and profile: "
+                       "flat | rim | soft | [[r, w], ...] (brightness from the centre, r 0, to the outline, r 1: "
+                       "linear between points, r increasing from 0 to 1, w >= 0 not all 0; scaled to a largest "
+                       "of 1, in steps of 1/64; rim = soap bubble, soft = bright centre; flat)"),
         ParamSpec::optionalInput("depth", "node whose Z (or only) channel is depth").note("the input's Z"),
         ParamSpec::string("depth_channel", {}, "channel holding depth").note("Z, or the depth input's only channel"),
         ParamSpec::map("curve", {}, "depth -> diameter: {points: [[depth, diameter_px], ...]} (linear)"),

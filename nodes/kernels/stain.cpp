@@ -1,8 +1,11 @@
 #include "nodes/kernels/stain.h"
 
+#include "nodes/kernels/stain_profile.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <stdexcept>
 
 namespace filmcomp::kernels {
@@ -27,6 +30,41 @@ int firstSampleAtOrAfter(double c, double pitch) {
     while ((x - 1) * pitch >= c) --x;
     while (x * pitch < c) ++x;
     return x;
+}
+
+constexpr int64_t kQuantaPerOne = 65536;  // weight 1 in quanta
+
+// Weighted pixels of a stain row: {dy, x0, x1, q} with weight q * quantum, q in (0, 2^16].
+struct Run {
+    int dy, x0, x1;
+    int64_t q;
+};
+
+// Every pixel of `runs` weighed by the profile at its centre (offset (x, dy) is (x * s, -dy * s)
+// in unit coordinates, as both sampling rules place it): q * steps / kProfileSteps quanta,
+// rounded half up in integers, so the result is exact on every machine. Equal neighbours are
+// merged; pixels that round to 0 are dropped.
+std::vector<Run> profiled(const std::vector<Run>& runs, double diameter, const RadialWeights& weights) {
+    const double s = 2.0 / diameter;
+    std::vector<Run> out;
+    for (const Run& run : runs)
+        for (int x = run.x0; x < run.x1; ++x) {
+            const int64_t steps = weights.profile.steps(weights.radii.fraction(x * s, -run.dy * s));
+            const int64_t q = (2 * run.q * steps + kProfileSteps) / (2 * kProfileSteps);
+            if (q == 0) continue;
+            if (!out.empty() && out.back().dy == run.dy && out.back().x1 == x && out.back().q == q)
+                ++out.back().x1;
+            else
+                out.push_back({run.dy, x, x + 1, q});
+        }
+    return out;
+}
+
+std::vector<Span> spansOf(const std::vector<Run>& runs) {
+    std::vector<Span> spans;
+    spans.reserve(runs.size());
+    for (const Run& r : runs) spans.push_back({r.dy, r.x0, r.x1, float(double(r.q) * kCoverageQuantum)});
+    return spans;
 }
 
 // The largest n with n * pitch <= 1: the last offset whose centre lies in the unit square.
@@ -56,7 +94,7 @@ Stain stainFromSpans(std::vector<Span> spans) {
     return stain;
 }
 
-Stain rasterizeStain(const ApertureShape& shape, double diameter) {
+Stain rasterizeStain(const ApertureShape& shape, double diameter, const RadialWeights* weights) {
     if (!(diameter >= 0 && diameter <= kMaxStainDiameter))
         throw std::invalid_argument("rasterizeStain: diameter must be in [0, 2048]");
     if (diameter <= 1) return identityStain();
@@ -79,7 +117,11 @@ Stain rasterizeStain(const ApertureShape& shape, double diameter) {
         }
     }
     if (spans.empty()) return identityStain();
-    return stainFromSpans(std::move(spans));
+    if (!weights || weights->profile.isFlat()) return stainFromSpans(std::move(spans));
+    std::vector<Run> runs;
+    for (const Span& s : spans) runs.push_back({s.dy, s.x0, s.x1, kQuantaPerOne});
+    runs = profiled(runs, diameter, *weights);
+    return runs.empty() ? identityStain() : stainFromSpans(spansOf(runs));
 }
 
 namespace {
@@ -106,11 +148,7 @@ public:
         }
     }
 
-    // Quantised coverage runs, row by row: {dy, x0, x1, q} with weight q * quantum, q in (0, 2^16].
-    struct Run {
-        int dy, x0, x1;
-        int64_t q;
-    };
+    // Quantised coverage runs, row by row.
     std::vector<Run> runs() {
         std::vector<Run> out;
         for (int r = 0; r < int(rows_.size()); ++r) {
@@ -121,7 +159,7 @@ public:
                 const int cell = row[i].first;
                 for (; i < row.size() && row[i].first == cell; ++i) cover += row[i].second;
                 const int end = i < row.size() ? row[i].first : cell + 1;
-                const int64_t q = std::clamp<int64_t>(std::llround(cover / kCoverageQuantum), 0, kOne);
+                const int64_t q = std::clamp<int64_t>(std::llround(cover / kCoverageQuantum), 0, kQuantaPerOne);
                 if (q == 0) continue;
                 if (!out.empty() && out.back().dy == r - reach_ && out.back().x1 == cell && out.back().q == q)
                     out.back().x1 = end;
@@ -131,8 +169,6 @@ public:
         }
         return out;
     }
-
-    static constexpr int64_t kOne = 65536;  // weight 1 in quanta
 
 private:
     // A piece of a side within one row; split where it crosses cell boundaries.
@@ -164,7 +200,7 @@ private:
 
 }  // namespace
 
-Stain coverageStain(const ApertureShape& shape, double diameter) {
+Stain coverageStain(const ApertureShape& shape, double diameter, const RadialWeights* weights) {
     if (!(diameter >= 0 && diameter <= kMaxStainDiameter))
         throw std::invalid_argument("coverageStain: diameter must be in [0, 2048]");
     if (diameter <= 1) return identityStain();  // the whole aperture lies in the source pixel
@@ -178,38 +214,43 @@ Stain coverageStain(const ApertureShape& shape, double diameter) {
         rows.addSide(x(t.leftTop), yTop, x(t.leftBottom), yBottom, +1);
         rows.addSide(x(t.rightTop), yTop, x(t.rightBottom), yBottom, -1);
     }
-    std::vector<CoverageRows::Run> runs = rows.runs();
+    std::vector<Run> runs = rows.runs();
+    // Weighed before the small-stain rule below, so a profiled stain also grows from the
+    // identity continuously.
+    if (weights && !weights->profile.isFlat()) runs = profiled(runs, diameter, *weights);
 
     // An aperture smaller than a pixel leaves the rest of its light in the source pixel.
     int64_t total = 0;
-    for (const CoverageRows::Run& r : runs) total += r.q * (r.x1 - r.x0);
-    if (total < CoverageRows::kOne) {
-        const int64_t deficit = CoverageRows::kOne - total;
+    for (const Run& r : runs) total += r.q * (r.x1 - r.x0);
+    if (total < kQuantaPerOne) {
+        const int64_t deficit = kQuantaPerOne - total;
         auto centre = std::find_if(runs.begin(), runs.end(), [](const auto& r) { return r.dy == 0 && r.x0 <= 0 && 0 < r.x1; });
         if (centre == runs.end()) {
             runs.push_back({0, 0, 1, deficit});
         } else {
-            const CoverageRows::Run whole = *centre;
+            const Run whole = *centre;
             *centre = {0, 0, 1, whole.q + deficit};
             if (whole.x0 < 0) runs.push_back({0, whole.x0, 0, whole.q});
             if (whole.x1 > 1) runs.push_back({0, 1, whole.x1, whole.q});
         }
     }
-    std::vector<Span> spans;
-    spans.reserve(runs.size());
-    for (const CoverageRows::Run& r : runs) spans.push_back({r.dy, r.x0, r.x1, float(double(r.q) * kCoverageQuantum)});
-    return stainFromSpans(std::move(spans));
+    return stainFromSpans(spansOf(runs));
 }
 
-StainBank::StainBank(const ApertureShape& shape, double maxDiameter, int levels, StainEdge edge)
+StainBank::StainBank(const ApertureShape& shape, double maxDiameter, int levels, StainEdge edge,
+                     const StainProfile& profile)
     : maxDiameter_(maxDiameter), edge_(edge) {
     if (levels < 2) throw std::invalid_argument("StainBank: needs at least 2 levels");
     if (!(maxDiameter >= 0 && maxDiameter <= kMaxStainDiameter))
         throw std::invalid_argument("StainBank: maxDiameter must be in [0, 2048]");
+    // The outline's distances are measured once for all levels, and only for a profile.
+    const std::optional<RadialWeights> weights =
+        profile.isFlat() ? std::nullopt : std::optional<RadialWeights>(std::in_place, shape, profile);
+    const RadialWeights* w = weights ? &*weights : nullptr;
     stains_.resize(size_t(levels));
     for (int level = 0; level < levels; ++level) {
-        stains_[size_t(level)] =
-            edge == StainEdge::Binary ? rasterizeStain(shape, diameter(level)) : coverageStain(shape, diameter(level));
+        stains_[size_t(level)] = edge == StainEdge::Binary ? rasterizeStain(shape, diameter(level), w)
+                                                           : coverageStain(shape, diameter(level), w);
         maxReach_ = std::max(maxReach_, stains_[size_t(level)].reach);
     }
 }

@@ -3,6 +3,7 @@
 // The paper's "mask matrices M_i" (§5), stored as spans so a scatter costs per row, not per
 // pixel (see exact_accumulator.h).
 #include "nodes/kernels/aperture.h"
+#include "nodes/kernels/stain_profile.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -11,8 +12,8 @@
 namespace filmcomp::kernels {
 
 // Offsets relative to the source pixel in IMAGE coordinates (y down): the stain covers pixels
-// (cx + x, cy + dy) for x in [x0, x1). `weight` scales the source value on this span; Defocus
-// uses 1, later optical effects (flare rays with falloff) put their profile here.
+// (cx + x, cy + dy) for x in [x0, x1). `weight` scales the source value on this span: 1 for
+// Defocus's binary stains, the pixel's coverage and / or its brightness profile otherwise.
 struct Span {
     int dy = 0;
     int x0 = 0, x1 = 0;
@@ -25,7 +26,7 @@ struct Stain {
     std::vector<Span> spans;  // sorted by dy then x0, none empty; rasterised ones are disjoint
     int reach = 0;            // max |dx| and |dy| of any covered offset
     int64_t pixelCount = 0;   // covered offsets (counted per span)
-    double weightSum = 0;     // sum of weight over covered offsets (== pixelCount for Defocus)
+    double weightSum = 0;     // sum of weight over covered offsets (== pixelCount for binary, flat stains)
 };
 
 // The largest stain diameter: it bounds how many contributions one pixel can receive, which the
@@ -49,7 +50,10 @@ bool isIdentity(const Stain& s);
 //    stain is the identity as well, so no source ever loses its light.
 // Spans touching on a row are merged. Throws std::invalid_argument for a negative, NaN or
 // > kMaxStainDiameter diameter.
-Stain rasterizeStain(const ApertureShape& shape, double diameter);
+// With `weights` (a brightness profile, stain_profile.h) every selected pixel weighs the profile
+// at its centre, a multiple of 1 / kProfileSteps; pixels weighing 0 are left out (and a stain
+// left empty is the identity). Null or a flat profile: the stain above, bit for bit.
+Stain rasterizeStain(const ApertureShape& shape, double diameter, const RadialWeights* weights = nullptr);
 
 // Coverage weights are multiples of this quantum (2^-16): exact in float, so value * weight and
 // the energy share 1 / weightSum are the same numbers on every machine, and weightSum, summed
@@ -67,8 +71,11 @@ constexpr double kCoverageQuantum = 1.0 / 65536;
 // a hexagon up to 1.24 px), the source pixel also keeps what it misses (its weight is raised so
 // the weights sum to 1). So diameter <= 1 is exactly the identity, and from there the stain
 // grows continuously: weightSum = max(1, aperture area in px^2), no jump at 1 px.
-// Throws std::invalid_argument as rasterizeStain does.
-Stain coverageStain(const ApertureShape& shape, double diameter);
+// With `weights`, each pixel's coverage (in quanta) is multiplied by the profile's steps at its
+// centre / kProfileSteps and rounded to the quantum, before the small-stain rule (so a profiled
+// stain too grows from the identity continuously). Throws std::invalid_argument as
+// rasterizeStain does.
+Stain coverageStain(const ApertureShape& shape, double diameter, const RadialWeights* weights = nullptr);
 
 // How the stains of a bank are drawn: the paper's binary masks, or anti-aliased.
 enum class StainEdge { Binary, Coverage };
@@ -86,7 +93,9 @@ struct LevelBlend {
 class StainBank {
 public:
     // Throws std::invalid_argument for levels < 2 or maxDiameter outside [0, kMaxStainDiameter].
-    StainBank(const ApertureShape& shape, double maxDiameter, int levels, StainEdge edge = StainEdge::Binary);
+    // Every level is weighed by `profile` (flat: as without one, bit for bit).
+    StainBank(const ApertureShape& shape, double maxDiameter, int levels, StainEdge edge = StainEdge::Binary,
+              const StainProfile& profile = {});
 
     int levels() const { return int(stains_.size()); }
     // Throws std::out_of_range for a level outside [0, levels()).

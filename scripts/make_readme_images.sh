@@ -13,6 +13,8 @@
 #   lens_character.png  examples/lens_character.yaml: iris, anamorphic, mirror, anamorphic mirror
 #                       bokeh (the same 320x180 of skyline from each), 2 x 2
 #   cats_eye.png        examples/lens_character.yaml: optical vignetting over the whole frame
+#   profile.png         examples/profile.yaml: flat | rim | soft brightness profiles (the same
+#                       320x300 of skyline from each, scaled to 640 wide), 3 x 1
 # 640 px wide sRGB PNGs; needs a built filmcomp (scripts/build.sh) and oiiotool.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,7 +26,7 @@ mkdir -p "$out"
 # oiiotool converts with filmcomp's own colour config, so both agree on "linear" and "sRGB".
 export OCIO="$root/nodes/ocio/config.ocio"
 
-for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character; do
+for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character profile; do
   "$bin" render "$root/examples/$scene.yaml" --quiet
 done
 
@@ -52,6 +54,10 @@ oiiotool $(for f in 1 2 3 4; do printf ' %s --ch R,G,B --resize 320x180' "$root/
 oiiotool $(for f in iris anamorphic mirror anamorphic_mirror; do printf ' %s --ch R,G,B --cut 320x180+590+85' "$root/examples/out/lens_$f.exr"; done) \
   --mosaic 2x2 --colorconvert linear sRGB -d uint8 -o "$out/lens_character.png"
 
-for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye; do
+# The same 320x300 px of skyline through the three profiles of profile.yaml, side by side.
+oiiotool $(for f in flat rim soft; do printf ' %s --ch R,G,B --cut 320x300+590+60' "$root/examples/out/profile_$f.exr"; done) \
+  --mosaic 3x1 --resize 640x200 --colorconvert linear sRGB -d uint8 -o "$out/profile.png"
+
+for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye profile; do
   printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"
 done

@@ -3,6 +3,8 @@
 #include "tests/image_files.h"
 #include "tests/test_util.h"
 
+#include "nodes/kernels/stain_profile.h"
+
 #include <cmath>
 
 using namespace filmcomp;
@@ -22,7 +24,7 @@ Scene filmScene(const std::string& plate, const std::string& defocusParams) {
 
 // In film space the light's weight channel film.L arrives at each stain pixel as L * w: with
 // energy stains L * w / (sum of w). So its ratio between two pixels is the profile's, by hand:
-// [[0, 0.25], [1, 1]] is 0.25 + 0.75 r, rounded to 1/64.
+// [[0, 0.25], [1, 1]] is 0.25 + 0.75 r, rounded to 1 / kProfileSteps.
 TEST(Defocus, ProfileWeighsASingleLightsStain) {
     TempDir dir;
     const std::string plate = dir.file("dot.exr");
@@ -35,10 +37,11 @@ TEST(Defocus, ProfileWeighsASingleLightsStain) {
         ASSERT_GE(L, 0);
         const double centre = blur.pixel(60, 60)[L];
         ASSERT_GT(centre, 0);
-        for (int dx : {10, 25, 40, 48}) {
-            const double r = dx / 50.5, w = std::round((0.25 + 0.75 * r) * 64) / 64;
-            EXPECT_NEAR(blur.pixel(60 + dx, 60)[L] / centre, w / (16.0 / 64), 1e-5) << stain << " dx " << dx;
-            EXPECT_NEAR(blur.pixel(60, 60 - dx)[L] / centre, w / (16.0 / 64), 1e-5) << stain << " dy " << dx;
+        const double steps = kernels::kProfileSteps;
+        for (int dx : {12, 25, 38, 48}) {
+            const double r = dx / 50.5, w = std::round((0.25 + 0.75 * r) * steps) / steps;
+            EXPECT_NEAR(blur.pixel(60 + dx, 60)[L] / centre, w / 0.25, 1e-5) << stain << " dx " << dx;
+            EXPECT_NEAR(blur.pixel(60, 60 - dx)[L] / centre, w / 0.25, 1e-5) << stain << " dy " << dx;
         }
         // The colour is the light's everywhere it arrives: the profile weighs, it does not tint.
         const ImageBuffer out = renderNode(s, "out");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace filmcomp::kernels {
@@ -10,21 +11,32 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+std::string number(double x) {
+    std::ostringstream os;
+    os << x;
+    return os.str();
+}
+
 }  // namespace
 
 StainProfile StainProfile::fromPoints(std::vector<ProfilePoint> points) {
     if (points.size() < 2)
         throw BadProfile("a profile needs at least 2 points [r, w], from r = 0 to r = 1", BadProfile::npos);
-    if (points.front().r != 0) throw BadProfile("a profile's first point is at r = 0 (the centre)", 0);
+    if (points.front().r != 0)
+        throw BadProfile("a profile's first point is at r = 0 (the centre), got " + number(points.front().r), 0);
     double largest = 0;
     for (size_t i = 0; i < points.size(); ++i) {
         if (i > 0 && !(points[i].r > points[i - 1].r))
-            throw BadProfile("a profile's r must increase from point to point", i);
+            throw BadProfile("a profile's r must increase from point to point, got " + number(points[i].r) + " after " +
+                                 number(points[i - 1].r),
+                             i);
         if (!(std::isfinite(points[i].w) && points[i].w >= 0))
-            throw BadProfile("a profile's weights w must be finite and >= 0", i);
+            throw BadProfile("a profile's weights w must be finite and >= 0, got " + number(points[i].w), i);
         largest = std::max(largest, points[i].w);
     }
-    if (points.back().r != 1) throw BadProfile("a profile's last point is at r = 1 (the outline)", points.size() - 1);
+    if (points.back().r != 1)
+        throw BadProfile("a profile's last point is at r = 1 (the outline), got " + number(points.back().r),
+                         points.size() - 1);
     if (!(largest > 0)) throw BadProfile("a profile's weights cannot all be 0", BadProfile::npos);
     for (ProfilePoint& p : points) p.w /= largest;
     StainProfile profile;

@@ -16,8 +16,9 @@ namespace filmcomp::kernels {
 
 // Profile weights are multiples of 1 / kProfileSteps: a row of a stain then holds at most
 // 2 * kProfileSteps + 1 runs of distinct weight whatever its width, so scattering it stays
-// O(rows x runs). The rounding moves a weight by at most 1 / 128 of the brightest.
-constexpr int kProfileSteps = 64;
+// O(rows x runs): the cost of a profiled stain grows with this number (docs/lens_character.md).
+// The rounding moves a weight by at most 1 / 32 of the brightest.
+constexpr int kProfileSteps = 16;
 
 struct ProfilePoint {
     double r = 0, w = 0;

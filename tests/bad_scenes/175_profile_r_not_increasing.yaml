@@ -1,5 +1,5 @@
-# expect: TODO
-# at: TODO
+# expect: node 'blur': 'aperture': a profile's r must increase from point to point, got 0.4 after 0.6
+# at: 6:104
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -1,5 +1,5 @@
-# expect: TODO
-# at: TODO
+# expect: node 'blur': 'aperture': a profile's weights w must be finite and >= 0, got -0.5
+# at: 6:92
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -1,5 +1,5 @@
-# expect: TODO
-# at: TODO
+# expect: node 'blur': 'aperture': a profile's weights cannot all be 0
+# at: 6:83
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -1,5 +1,5 @@
-# expect: TODO
-# at: TODO
+# expect: node 'blur': 'aperture': unknown profile 'bubble' (flat, rim, soft or [[r, w], ...])
+# at: 6:83
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

@@ -1,5 +1,5 @@
-# expect: TODO
-# at: TODO
+# expect: node 'blur': 'aperture': a profile's first point is at r = 0 (the centre), got 0.2
+# at: 6:84
 filmcomp: 1
 nodes:
   - {id: plate, type: Read, file: plate.exr}

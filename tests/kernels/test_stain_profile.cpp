@@ -59,7 +59,7 @@ TEST(StainProfile, ConstantProfileGivesTodaysStains) {
 }
 
 // A large disc: every pixel's weight is the profile at its distance from the centre over the
-// radius, to the 1/64 step (half a step of rounding, plus the flattened circle's 1e-5).
+// radius, to the 1 / kProfileSteps step (half a step of rounding, plus the flattened circle's 1e-5).
 TEST(StainProfile, LargeStainFollowsTheProfileAtKnownOffsets) {
     const std::vector<ProfilePoint> points{{0, 0.2}, {0.5, 1}, {0.8, 0.3}, {1, 0.6}};
     const ApertureShape circle = polygon(0);
@@ -70,7 +70,7 @@ TEST(StainProfile, LargeStainFollowsTheProfileAtKnownOffsets) {
         const double r = std::hypot(dx, dy) / radius;
         EXPECT_NEAR(weightAt(stain, dx, dy), byHand(points, r), 0.5 / kProfileSteps + 1e-4) << dx << "," << dy;
     }
-    EXPECT_EQ(weightAt(stain, 0, 0), std::round(0.2 * 64) / 64);
+    EXPECT_EQ(weightAt(stain, 0, 0), std::round(0.2 * kProfileSteps) / kProfileSteps);
 }
 
 // A hexagon's flats are its outline as much as its corners: along a flat's normal (screen up,
@@ -91,7 +91,7 @@ TEST(StainProfile, HexagonFlatsAreTheOutline) {
 
 // The rim preset's anti-aliased stain carries the light of the profile over the disc:
 // weightSum = integral of w(r) over it = R^2 * 2 pi * integral of w(r) r dr, piecewise linear w.
-// Bound: each pixel's weight is rounded by at most half a step (area / 128), and the disc's
+// Bound: each pixel's weight is rounded by at most half a step (area / (2 kProfileSteps)), and the disc's
 // edge pixels sample w at their centres (at most the perimeter's pixels times the slope).
 TEST(StainProfile, RimWeightSumIsTheProfilesIntegral) {
     const StainProfile rim = StainProfile::preset("rim");
@@ -109,7 +109,7 @@ TEST(StainProfile, RimWeightSumIsTheProfilesIntegral) {
     const Stain stain = coverageStain(circle, diameter, &weights);
     const double expected = radius * radius * 2 * kPi * integral;
     const double steepest = (1 - 0.65) / (1 - 0.85);  // of the rim preset, per unit of r
-    EXPECT_NEAR(stain.weightSum, expected, area / 128 + 2 * kPi * radius * (steepest / radius));
+    EXPECT_NEAR(stain.weightSum, expected, area / (2 * kProfileSteps) + 2 * kPi * radius * (steepest / radius));
     // The rounding averages out: in practice far closer than the bound.
     EXPECT_NEAR(stain.weightSum, expected, 0.002 * expected);
 }

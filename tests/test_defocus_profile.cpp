@@ -33,8 +33,8 @@ TEST(Defocus, ProfileWeighsASingleLightsStain) {
         Scene s = filmScene(plate, std::string("size: 101, antialias: false, stain: ") + stain +
                                        ", aperture: {blades: 0, profile: [[0, 0.25], [1, 1]]}");
         const ImageBuffer blur = renderNode(s, "blur");
-        const int L = blur.info().channelIndex("film.L");
-        ASSERT_GE(L, 0);
+        ASSERT_EQ(blur.channels(), 4);
+        const int L = 3;  // ToFilmSpace appends film.L to R, G, B
         const double centre = blur.pixel(60, 60)[L];
         ASSERT_GT(centre, 0);
         const double steps = kernels::kProfileSteps;

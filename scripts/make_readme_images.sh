@@ -54,9 +54,10 @@ oiiotool $(for f in 1 2 3 4; do printf ' %s --ch R,G,B --resize 320x180' "$root/
 oiiotool $(for f in iris anamorphic mirror anamorphic_mirror; do printf ' %s --ch R,G,B --cut 320x180+590+85' "$root/examples/out/lens_$f.exr"; done) \
   --mosaic 2x2 --colorconvert linear sRGB -d uint8 -o "$out/lens_character.png"
 
-# The same 320x300 px of skyline through the three profiles of profile.yaml, side by side.
+# The same 320x300 px of skyline through the three profiles of profile.yaml, side by side, 4 stops
+# darker: at the plate's exposure the lights clip to white discs that hide the profile.
 oiiotool $(for f in flat rim soft; do printf ' %s --ch R,G,B --cut 320x300+590+60' "$root/examples/out/profile_$f.exr"; done) \
-  --mosaic 3x1 --resize 640x200 --colorconvert linear sRGB -d uint8 -o "$out/profile.png"
+  --mosaic 3x1 --resize 640x200 --mulc 0.06 --colorconvert linear sRGB -d uint8 -o "$out/profile.png"
 
 for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye profile; do
   printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"

@@ -651,7 +651,7 @@ NodeType defocusNodeType() {
                        "0..1 (optical vignetting: cut by a circle moved towards the frame's centre, 0) and profile: "
                        "flat | rim | soft | [[r, w], ...] (brightness from the centre, r 0, to the outline, r 1: "
                        "linear between points, r increasing from 0 to 1, w >= 0 not all 0; scaled to a largest "
-                       "of 1, in steps of 1/64; rim = soap bubble, soft = bright centre; flat)"),
+                       "of 1, in steps of 1/16; rim = soap bubble, soft = bright centre; flat)"),
         ParamSpec::optionalInput("depth", "node whose Z (or only) channel is depth").note("the input's Z"),
         ParamSpec::string("depth_channel", {}, "channel holding depth").note("Z, or the depth input's only channel"),
         ParamSpec::map("curve", {}, "depth -> diameter: {points: [[depth, diameter_px], ...]} (linear)"),

@@ -126,18 +126,18 @@ ApertureShape readAperture(const NodeParams& p, int colour) {
         for (const auto& [key, v] : a.asMap()) {
             // readColourAperture() checks that colour comes with an image.
             if (key == "aspect" || key == "inner_radius" || key == "cats_eye" || key == "chromatic_aberration" ||
-                key == "colour")
+                key == "colour" || key == "profile")
                 continue;
             ++outlineKeys;
             if (key != "blades" && key != "rotation" && key != "roundness" && key != "bezier" && key != "image")
                 throw Error("unknown aperture key '" + key +
                                 "' (blades, rotation, roundness | bezier | image, colour; aspect, inner_radius, cats_eye, "
-                                "chromatic_aberration with any)",
+                                "chromatic_aberration, profile with any)",
                             v.where);
         }
         const kernels::LensShape lens = readLensShape(a);
         if (const Value* bezier = a.find("bezier")) {
-            if (outlineKeys != 1) throw Error("'bezier' stands alone in an aperture (but for aspect, inner_radius, cats_eye)", bezier->where);
+            if (outlineKeys != 1) throw Error("'bezier' stands alone in an aperture (but for aspect, inner_radius, cats_eye, profile)", bezier->where);
             kernels::BezierPath path;
             for (const Value& pt : bezier->asList()) {
                 std::vector<double> xy = pt.asNumbers();
@@ -149,7 +149,7 @@ ApertureShape readAperture(const NodeParams& p, int colour) {
             return ApertureShape::fromBezier(shaped(path, lens, a));
         }
         if (const Value* image = a.find("image")) {
-            if (outlineKeys != 1) throw Error("'image' stands alone in an aperture (but for aspect, inner_radius, cats_eye)", image->where);
+            if (outlineKeys != 1) throw Error("'image' stands alone in an aperture (but for aspect, inner_radius, cats_eye, profile)", image->where);
             const kernels::ApertureMask mask =
                 shaped(apertureFromImage(apertureImageFile(p), image->where, colour, a.find("colour")), lens, a);
             return ApertureShape::fromMask(mask.width, mask.height, mask.inside);
@@ -205,6 +205,29 @@ bool readColourAperture(const NodeParams& p) {
         throw Error("'aperture': colour: true needs an image (its R, G and B channels are the masks)", colour->where,
                     p.decl().id);
     return true;
+}
+
+// `profile` of the aperture map: a preset's name or [[r, w], ...] (stain_profile.h); flat without it.
+kernels::StainProfile readProfile(const NodeParams& p) {
+    const Value* profile = p.value("aperture").find("profile");
+    if (!profile) return {};
+    try {
+        if (!profile->isList()) return kernels::StainProfile::preset(profile->asString());
+        std::vector<kernels::ProfilePoint> points;
+        for (const Value& point : profile->asList()) {
+            const std::vector<double> rw = point.asNumbers();
+            if (rw.size() != 2) throw Error("each profile point is [r, w]", point.where);
+            if (!(rw[0] >= 0 && rw[0] <= 1)) throw Error("a profile's r goes from 0 (the centre) to 1 (the outline)", point.where);
+            points.push_back({rw[0], rw[1]});
+        }
+        return kernels::StainProfile::fromPoints(std::move(points));
+    } catch (const kernels::BadProfile& e) {
+        const bool atPoint = profile->isList() && e.point < profile->asList().size();
+        throw Error("'aperture': " + std::string(e.what()), atPoint ? profile->asList()[e.point].where : profile->where,
+                    p.decl().id);
+    } catch (const Error& e) {
+        throw Error("'aperture': " + e.message(), e.where().known() ? e.where() : profile->where, p.decl().id);
+    }
 }
 
 // The cat's-eye cut stains of one render, shared by its tiles. A source's cut depends only on
@@ -302,6 +325,7 @@ public:
             for (int c = 0; c < 3; ++c) colourShapes_.push_back(c == 1 || !colourAperture ? shape_ : readAperture(p, c));
         occlusionLayers_ = p.boolean("occlusion") ? p.integer("depth_layers") : 1;
         catsEye_ = readCatsEye(p);
+        profile_ = readProfile(p);
         depthEdges_ = kernels::depthEdgesFromName(p.string("depth_edges"));
         stainEdge_ = p.boolean("antialias") ? kernels::StainEdge::Coverage : kernels::StainEdge::Binary;
         // Preview's fewer levels are its own default; levels given are kept.
@@ -366,7 +390,7 @@ public:
         }
         // Built without the lock: another render may build the same set meanwhile, which only
         // costs time.
-        StainBank bank(colour < 0 ? shape_ : colourShapes_[size_t(colour)], diameter, levels_, stainEdge_);
+        StainBank bank(colour < 0 ? shape_ : colourShapes_[size_t(colour)], diameter, levels_, stainEdge_, profile_);
         std::vector<Stain> flipped = withLens ? flipAll(bank) : std::vector<Stain>{};
         auto made = std::make_shared<const StainSet>(StainSet{std::move(bank), std::move(flipped)});
         std::lock_guard<std::mutex> lock(mutex);
@@ -771,12 +795,13 @@ private:
     ApertureShape shape_;  // G's mask of a colour aperture image
     std::vector<ApertureShape> colourShapes_;  // R, G, B's when each colour has its own stains; else empty
     double chromaticAberration_ = 0;
-    std::string apertureKey_;  // what makes shape_, for stainSet()
+    std::string apertureKey_;  // what makes shape_ and profile_ (the whole aperture map), for stainSet()
     int levels_;
     double size_ = 0;
     std::optional<double> maxSize_;
     int occlusionLayers_;  // 1 = no occlusion (the paper)
     double catsEye_ = 0;   // optical vignetting, 0 = none
+    kernels::StainProfile profile_;  // the stains' brightness profile, flat = none
     kernels::DepthEdges depthEdges_;
     kernels::StainEdge stainEdge_;
     defocus::DepthMapping mapping_;
@@ -799,10 +824,13 @@ NodeType defocusNodeType() {
                        "{blades: N (0 = circle), rotation: deg CCW, roundness: 0..1; a key left out keeps its "
                        "default} | {bezier: [[x, y], ...]} | {image: FILE}; each also takes aspect: stain height / width "
                        "(anamorphic ovals, 1), inner_radius: 0..1 of the radius (a mirror lens's rings, 0), cats_eye: "
-                       "0..1 (optical vignetting: cut by a circle moved towards the frame's centre, 0) and "
-                       "chromatic_aberration: -0.5..0.5 (R's stain 1 + a, B's 1 - a times G's: coloured rims, 0); "
+                       "0..1 (optical vignetting: cut by a circle moved towards the frame's centre, 0), "
+                       "chromatic_aberration: -0.5..0.5 (R's stain 1 + a, B's 1 - a times G's: coloured rims, 0) and "
+                       "profile: flat | rim | soft | [[r, w], ...] (brightness from the centre, r 0, to the outline, r 1: "
+                       "linear between points, r increasing from 0 to 1, w >= 0 not all 0; scaled to a largest "
+                       "of 1, in steps of 1/16; rim = soap bubble, soft = bright centre; flat); "
                        "image also takes colour: true (its R, G, B channels, > 0.5 inside, are each colour's mask, "
-                       "false). Either scatters R, G, B in their own passes (about 3x the time)"),
+                       "false). chromatic_aberration and colour scatter R, G, B in their own passes"),
         ParamSpec::optionalInput("depth", "node whose Z (or only) channel is depth").note("the input's Z"),
         ParamSpec::string("depth_channel", {}, "channel holding depth").note("Z, or the depth input's only channel"),
         ParamSpec::map("curve", {}, "depth -> diameter: {points: [[depth, diameter_px], ...]} (linear)"),

@@ -17,6 +17,8 @@
 #                       image, both (the same 320x180 of skyline from each), 2 x 2
 #   defocus_motion.png  examples/defocus_motion.yaml: near lamps passing a still wall, Defocus
 #                       with vectors (left) | Defocus then MotionBlur (right)
+#   profile.png         examples/profile.yaml: flat | rim | soft brightness profiles (the same
+#                       320x300 of skyline from each, scaled to 640 wide), 3 x 1
 # 640 px wide sRGB PNGs; needs a built filmcomp (scripts/build.sh) and oiiotool.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -30,7 +32,7 @@ mkdir -p "$out"
 # oiiotool converts with filmcomp's own colour config, so both agree on "linear" and "sRGB".
 export OCIO="$root/nodes/ocio/config.ocio"
 
-for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character chromatic defocus_motion; do
+for scene in defocus defocus_camera constant motion_blur flare chain focus_pull lens_character chromatic defocus_motion profile; do
   "$bin" render "$root/examples/$scene.yaml" --quiet
 done
 
@@ -67,6 +69,11 @@ oiiotool "$root/examples/out/defocus_motion_joint.exr" --ch R,G,B --resize 320x1
   "$root/examples/out/defocus_motion_chained.exr" --ch R,G,B --resize 320x180 \
   --mosaic 2x1 --colorconvert linear sRGB -d uint8 -o "$out/defocus_motion.png"
 
-for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye chromatic defocus_motion; do
+# The same 320x300 px of skyline through the three profiles of profile.yaml, side by side, 4 stops
+# darker: at the plate's exposure the lights clip to white discs that hide the profile.
+oiiotool $(for f in flat rim soft; do printf ' %s --ch R,G,B --cut 320x300+590+60' "$root/examples/out/profile_$f.exr"; done) \
+  --mosaic 3x1 --resize 640x200 --mulc 0.06 --colorconvert linear sRGB -d uint8 -o "$out/profile.png"
+
+for f in plate_before defocus_after defocus_camera constant bokeh_zoom motion_blur flare chain focus_pull lens_character cats_eye chromatic defocus_motion profile; do
   printf '%s  %s bytes\n' "$out/$f.png" "$(stat -c %s "$out/$f.png")"
 done

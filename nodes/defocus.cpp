@@ -25,6 +25,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <unordered_map>
 
 namespace filmcomp::nodes {
@@ -137,7 +138,7 @@ ApertureShape readAperture(const NodeParams& p, int colour) {
         }
         const kernels::LensShape lens = readLensShape(a);
         if (const Value* bezier = a.find("bezier")) {
-            if (outlineKeys != 1) throw Error("'bezier' stands alone in an aperture (but for aspect, inner_radius, cats_eye, profile)", bezier->where);
+            if (outlineKeys != 1) throw Error("'bezier' stands alone in an aperture (but for aspect, inner_radius, cats_eye, chromatic_aberration, profile)", bezier->where);
             kernels::BezierPath path;
             for (const Value& pt : bezier->asList()) {
                 std::vector<double> xy = pt.asNumbers();
@@ -149,7 +150,7 @@ ApertureShape readAperture(const NodeParams& p, int colour) {
             return ApertureShape::fromBezier(shaped(path, lens, a));
         }
         if (const Value* image = a.find("image")) {
-            if (outlineKeys != 1) throw Error("'image' stands alone in an aperture (but for aspect, inner_radius, cats_eye, profile)", image->where);
+            if (outlineKeys != 1) throw Error("'image' stands alone in an aperture (but for colour, aspect, inner_radius, cats_eye, chromatic_aberration, profile)", image->where);
             const kernels::ApertureMask mask =
                 shaped(apertureFromImage(apertureImageFile(p), image->where, colour, a.find("colour")), lens, a);
             return ApertureShape::fromMask(mask.width, mask.height, mask.inside);
@@ -586,8 +587,8 @@ private:
 
     // The shutter (the node's, or settings.camera's with camera: scene), the vector channels and
     // the longest path of the frame. Paths are shortened so a swept stain reaches at most
-    // kMaxSweptReach px: the exact accumulator's headroom holds (2 * 1400 + 1)^2 < 2^23 sources
-    // per pixel (exact_accumulator.h). The per-cell reach grid is dropped: a cell's reach would
+    // kMaxSweptReach px: the exact accumulator's headroom holds 2 * (2 * 1000 + 1)^2 < 2^23
+    // contributions per pixel (exact_accumulator.h; 2: an antialias blend splats a source twice). The per-cell reach grid is dropped: a cell's reach would
     // be its largest stain plus its longest path, which one measure per cell cannot say; every
     // tile reads as far as the frame's largest swept stain (docs/defocus_motion.md).
     void prepareMotion(PrepareContext& ctx, DefocusPlan& p) const {
@@ -602,7 +603,7 @@ private:
             const double speed = std::hypot(double(px[p.u]), double(px[p.v]));
             if (std::isfinite(speed)) longest = std::max(longest, speed);  // broken vectors: no motion
         });
-        constexpr int kMaxSweptReach = 1400;
+        constexpr int kMaxSweptReach = 1000;
         p.pathReach = std::min(pathReach(p.shutter, longest), std::max(1, kMaxSweptReach - p.reach));
         if (pathReach(p.shutter, longest) == 0) {
             ctx.note("every path is shorter than a pixel: no motion, the stains alone");
@@ -616,7 +617,9 @@ private:
 
     // Each source's stain (and its blend's) swept along the path the source travels. A source
     // whose path is under a pixel keeps its stain. Coarse sources move in coarse pixels. Shared
-    // per tile: one path per (motion, resolution), one swept stain per (stain, path).
+    // per tile: one path per distinct rasterised path (a renderer's vectors differ in their
+    // last bits from pixel to pixel, but rasterise to few paths), one swept stain per (stain,
+    // path): so the swept stains held grow with the distinct paths, not with the pixels.
     void sweep(TileContext& ctx, const DefocusPlan& p, StainField& field) const {
         const Box2i& region = field.region;
         const ImageBuffer vectors = ctx.input(2, region);
@@ -625,7 +628,18 @@ private:
                 return std::hash<const void*>()(k.first) * 0x9e3779b97f4a7c15ull ^ std::hash<const void*>()(k.second);
             }
         };
-        std::unordered_map<uint64_t, const Stain*> paths[StainField::kResolutions];
+        std::unordered_map<uint64_t, const Stain*> paths[StainField::kResolutions];  // by the vector's bits
+        std::unordered_map<std::string, const Stain*> distinct;  // by the path's spans
+        const auto intern = [&](kernels::Stain path) -> const Stain* {
+            std::string key;
+            for (const kernels::Span& span : path.spans) {
+                const int cells[3] = {span.dy, span.x0, span.x1};
+                key.append(reinterpret_cast<const char*>(cells), sizeof cells);
+            }
+            const Stain*& kept = distinct[key];
+            if (!kept) kept = &field.keep(std::move(path));
+            return kept;
+        };
         std::unordered_map<std::pair<const void*, const void*>, const Stain*, PairHash> swept;
         const auto sweptAlong = [&](const Stain* stain, const Stain& path) {
             const Stain*& made = swept[{stain, &path}];
@@ -641,7 +655,7 @@ private:
                 if (!path) {
                     const double scale = 1.0 / double(1 << shift);
                     // +v is up on screen.
-                    path = &field.keep(pathStain(p.shutter, m.u * scale, -double(m.v) * scale, p.pathReach * scale));
+                    path = intern(pathStain(p.shutter, m.u * scale, -double(m.v) * scale, p.pathReach * scale));
                 }
                 if (path->pixelCount <= 1) continue;
                 field.perPixel[i] = sweptAlong(field.perPixel[i], *path);

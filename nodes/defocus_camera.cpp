@@ -58,7 +58,7 @@ ThinLens ThinLens::fromMap(const Value& camera, double metresPerUnit, bool focus
                                 " (pinhole: a CG render, the default; focused: a plate shot through the lens)",
                             v.where);
             lens.projection = p == "pinhole" ? Projection::Pinhole : Projection::Focused;
-        } else if (key != "shutter")  // the scene camera's shutter belongs to MotionBlur
+        } else if (key != "shutter")  // the scene camera's shutter is for MotionBlur and Defocus with vectors
             throw Error("unknown camera key '" + key +
                             "' (focal_length_mm, fstop, focus_distance, sensor_width_mm, projection)",
                         v.where);

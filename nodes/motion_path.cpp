@@ -13,6 +13,9 @@ Shutter readShutter(const Value& v) {
     std::vector<double> s = v.asNumbers();
     if (s.size() != 2 || !std::isfinite(s[0]) || !std::isfinite(s[1]) || s[1] < s[0])
         throw Error("shutter is [open, close] in frames with open <= close", v.where);
+    // Times this far out keep a path's end points (any finite float vector times a time) finite.
+    if (std::max(std::fabs(s[0]), std::fabs(s[1])) > kMaxShutterFrames)
+        throw Error("shutter times are within +-" + std::to_string(int(kMaxShutterFrames)) + " frames of the frame", v.where);
     return {s[0], s[1]};
 }
 

@@ -17,7 +17,9 @@ struct Shutter {
     double duration() const { return close - open; }
 };
 
-// [open, close] in frames, open <= close; an Error at the value otherwise.
+// [open, close] in frames, open <= close, both within kMaxShutterFrames; an Error at the value
+// otherwise.
+constexpr double kMaxShutterFrames = 1000;
 Shutter readShutter(const Value& v);
 
 // The parameters `vector_channels` and `shutter`, as both ops document them (`more`: what the

@@ -14,9 +14,10 @@
 
 namespace filmcomp::kernels {
 
-// Profile weights are multiples of 1 / kProfileSteps: a row of a stain then holds at most
-// 2 * kProfileSteps + 1 runs of distinct weight whatever its width, so scattering it stays
-// O(rows x runs): the cost of a profiled stain grows with this number (docs/lens_character.md).
+// Profile weights are multiples of 1 / kProfileSteps: a row of a convex stain with a monotone
+// profile then holds at most 2 * kProfileSteps + 1 runs of distinct weight whatever its width,
+// so scattering it stays O(rows x runs) (a zig-zag profile or a ring shape has more: up to a run
+// per pixel). The cost of a profiled stain grows with this number (docs/lens_character.md).
 // The rounding moves a weight by at most 1 / 32 of the brightest.
 constexpr int kProfileSteps = 16;
 

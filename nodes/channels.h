@@ -18,4 +18,8 @@ inline std::string noChannel(const std::string& image, const std::string& name, 
     return image + " has no channel '" + name + "' " + channelsItHas(info);
 }
 
+// The ImageInfo::metadata key under which Read records the type `channel` has in its file
+// ("half", "float", "uint8"...): Write's bits: auto keeps a half EXR's channels half.
+inline std::string fileTypeKey(const std::string& channel) { return "filmcomp:fileType." + channel; }
+
 }  // namespace filmcomp::nodes

@@ -1,5 +1,7 @@
 #include "nodes/image_file.h"
 
+#include "nodes/image_file_guard.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -42,6 +44,7 @@ namespace {
 // A tile larger than this is a hostile header, not an image: OIIO would allocate a whole tile
 // to read the image's edge.
 constexpr long long kMaxTilePixels = 1LL << 24;
+constexpr long long kMaxCoordinate = 1LL << 30;
 
 std::string systemError(int error) {
     if (error == EMFILE) {
@@ -217,13 +220,19 @@ ImageFile::ImageFile(std::string path, std::string what, SourceLocation where)
     // taken, so that the trial open meets the limit OIIO will.
     StderrCapture capture;
     if (const std::string why = whyUnreadable(path_); !why.empty()) fail(why);
+    const ReaderChoice reader = chooseReader(path_);
+    if (!reader.refusal.empty()) fail(reader.refusal);
+    // Created by the format's name, OIIO uses that reader only (never tries the others).
+    in_ = OIIO::ImageInput::create(reader.format, false, &config);
+    if (!in_) fail(oneLine(OIIO::geterror(), capture.finish()));
     errno = 0;
-    in_ = OIIO::ImageInput::open(path_, &config);
+    OIIO::ImageSpec opened;
+    const bool ok = in_->open(path_, opened, config);
     // OIIO reports a file it could not open for want of descriptors as not in its format.
     const int openError = errno;
     const std::vector<std::string> printed = capture.finish();
-    if (!in_) {
-        const std::string error = OIIO::geterror();
+    if (!ok) {
+        const std::string error = in_->geterror();
         if (openError == EMFILE || openError == ENFILE) fail(systemError(openError));
         fail(oneLine(error, printed));
     }
@@ -237,6 +246,7 @@ ImageFile::ImageFile(std::string path, std::string what, SourceLocation where)
     quiet_ = !rowsReadInAnyOrder();
     parts_.push_back({0, first, 0});
     channels_ = first.channelnames;
+    for (int c = 0; c < first.nchannels; ++c) channelTypes_.push_back(first.channelformat(c));
     for (int s = 1;; ++s) {
         OIIO::ImageSpec part = in_->spec(s, 0);
         if (part.format == OIIO::TypeDesc::UNKNOWN) break;
@@ -268,11 +278,23 @@ ImageFile::ImageFile(std::string path, std::string what, SourceLocation where)
         }
         parts_.push_back({s, part, int(channels_.size())});
         channels_.insert(channels_.end(), names.begin(), names.end());
+        for (int c = 0; c < part.nchannels; ++c) channelTypes_.push_back(part.channelformat(c));
     }
     // Asking for a part past the last one is how the parts are counted, not an error.
     (void)in_->geterror();
     for (const Part& part : parts_) {
         const OIIO::ImageSpec& s = part.spec;
+        // A header's origin and size are ints each, but their sum (the far edge) and the tile and
+        // reach arithmetic on the window need headroom: windows stay within +-2^30 pixels.
+        auto fits = [](long long origin, long long size) {
+            return size >= 0 && origin >= -kMaxCoordinate && origin + size <= kMaxCoordinate;
+        };
+        if (!fits(s.x, s.width) || !fits(s.y, s.height) || !fits(s.full_x, s.full_width) ||
+            !fits(s.full_y, s.full_height))
+            fail("its window (" + std::to_string(s.width) + " x " + std::to_string(s.height) + " at " +
+                 std::to_string(s.x) + ", " + std::to_string(s.y) + "; display " + std::to_string(s.full_width) +
+                 " x " + std::to_string(s.full_height) + " at " + std::to_string(s.full_x) + ", " +
+                 std::to_string(s.full_y) + ") reaches beyond +-2^30 pixels");
         if (s.tile_width > 0 && (s.tile_height <= 0 || s.tile_depth != 1 ||
                                  (long long)s.tile_width * s.tile_height > kMaxTilePixels))
             fail("invalid tiles of " + std::to_string(s.tile_width) + " x " + std::to_string(s.tile_height) + " x " +

@@ -2,7 +2,8 @@
 // Opening image files for reading, shared by Read and Defocus's aperture image, so that every
 // image filmcomp reads goes through the same checks: only regular files are opened (a FIFO or a
 // device would block or never end), a failure is one Error line with its real cause (no such
-// file, too many open files, a truncated file...) and the image libraries print nothing.
+// file, too many open files, a truncated file...) and the image libraries print nothing. The
+// reader is chosen by the file's content, from the formats image_file_guard.h lists.
 #include <filmcomp/error.h>
 
 #include <OpenImageIO/imageio.h>
@@ -34,6 +35,8 @@ public:
     // Part 0: windows, pixel type, attributes. Colour is as stored (oiio:UnassociatedAlpha).
     const OIIO::ImageSpec& spec() const { return parts_.front().spec; }
     const std::vector<std::string>& channels() const { return channels_; }
+    // The type each of channels() has in the file (EXR channels may differ: half colour, float Z).
+    const std::vector<OIIO::TypeDesc>& channelTypes() const { return channelTypes_; }
     const std::vector<std::string>& skipped() const { return skipped_; }
     // OIIO's name of the file format, e.g. "openexr", "png".
     std::string formatName() const { return in_->format_name(); }
@@ -60,6 +63,7 @@ private:
     bool quiet_ = false;  // pixel reads go through the stderr capture (see image_file.cpp)
     std::vector<Part> parts_;
     std::vector<std::string> channels_;
+    std::vector<OIIO::TypeDesc> channelTypes_;
     std::vector<std::string> skipped_;
 };
 

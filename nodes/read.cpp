@@ -1,5 +1,6 @@
 #include "nodes/read.h"
 
+#include "nodes/channels.h"
 #include "nodes/image_file.h"
 #include "nodes/color_transform.h"
 
@@ -158,7 +159,8 @@ private:
         if (info.metadata[kColorSpaceKey] != source.name) info.metadata[kDecodedFromKey] = source.name;
         info.metadata[kFileColorSpaceKey] = source.name;
         info.metadata[kReasonKey] = source.reason;
-        info.metadata["read.pixelType"] = spec.format.c_str();
+        for (size_t c = 0; c < info.channels.size(); ++c)
+            info.metadata[fileTypeKey(info.channels[c])] = file.channelTypes()[c].c_str();
         return info;
     }
 
@@ -223,8 +225,9 @@ private:
 NodeType readNodeType() {
     NodeType type;
     type.name = "Read";
-    type.doc = "Reads an image file with OpenImageIO (EXR with any channels, TIFF, PNG, JPEG, DPX, HDR, ...) "
-               "into float pixels. Channel names, "
+    type.doc = "Reads an image file with OpenImageIO (EXR with any channels, TIFF, PNG, JPEG, DPX, Radiance HDR, "
+               "SGI; the format is known by the file's content, others are refused: OIIO 2.4 would try every "
+               "reader it has, several of which trust damaged files) into float pixels. Channel names, "
                "data window and display window come from the file; OIIO lists R, G, B, A first. "
                "Scanline and tiled files read alike; a MIP-mapped file gives its full-resolution "
                "level. A multi-part EXR gives part 0 and then the channels of every part with the "

@@ -90,8 +90,15 @@ public:
             // make a pixel subtract light from its neighbours.
             double weight = std::max(0.0, weights_[0] * colour[0] + weights_[1] * colour[1] + weights_[2] * colour[2]);
             const double a = alpha >= 0 ? sanitiser.finite(s[alpha]) : 0.0;
-            limitBrightness(colour, weight);
-            for (int k = 0; k < 3; ++k) film[k] = weight * curve_.apply(colour[k]);
+            // F once per value (a pow for gamma curves, most of this node's time); again only for
+            // the rare pixel limitBrightness darkens.
+            double curved[3];
+            for (int k = 0; k < 3; ++k) curved[k] = curve_.apply(colour[k]);
+            if (!fitsFilmSpace(weight, curved)) {
+                limitBrightness(colour, weight);
+                for (int k = 0; k < 3; ++k) curved[k] = curve_.apply(colour[k]);
+            }
+            for (int k = 0; k < 3; ++k) film[k] = weight * curved[k];
             for (int k = 0; k < 3; ++k) d[rgbIndex[k]] = float(film[k]);
             if (alpha >= 0) d[alpha] = float(weight * a);
             d[nin] = float(weight);
@@ -100,16 +107,22 @@ public:
     }
 
 private:
-    // Scales a pixel down (keeping its hue) until every film value L * F(c) and L itself stay
-    // within kFilmSpaceLimit. Only extreme HDR pixels are touched (at gamma 2.2, L above ~2e9);
-    // the scale is found by bisection on log(s), which works for any monotone F.
+    // Whether L and every film value L * F(c) stay within kFilmSpaceLimit.
+    static bool fitsFilmSpace(double weight, const double curved[3]) {
+        double m = weight;
+        for (int k = 0; k < 3; ++k) m = std::max(m, std::fabs(weight * curved[k]));
+        return m <= kFilmSpaceLimit;
+    }
+
+    // Scales a pixel that does not fit down (keeping its hue) until every film value L * F(c)
+    // and L itself stay within kFilmSpaceLimit. Only extreme HDR pixels get here (at gamma 2.2,
+    // L above ~2e9); the scale is found by bisection on log(s), which works for any monotone F.
     void limitBrightness(double colour[3], double& weight) const {
         auto peak = [&](double s) {
             double m = weight * s;
             for (int k = 0; k < 3; ++k) m = std::max(m, std::fabs(weight * s * curve_.apply(colour[k] * s)));
             return m;
         };
-        if (peak(1.0) <= kFilmSpaceLimit) return;
         double lo = -200, hi = 0;  // log2 of the scale
         for (int i = 0; i < 80; ++i) {
             const double mid = 0.5 * (lo + hi);

@@ -232,6 +232,7 @@ public:
           fileWhere_(params.where("file")),
           format_(params.at("file", [&]() -> const FileFormat& { return formatOf(path_); })),
           bits_(bitsParam(params)),
+          keepsFileTypes_(format_.kind == FileFormat::Kind::Exr && params.string("bits") == "auto"),
           compression_(params.string("compression")),
           quality_(params.integer("quality")),
           channels_(channelsParam(params)),
@@ -266,7 +267,9 @@ public:
     // that cannot be written fails at once.
     PlanPtr prepare(PrepareContext& ctx) const override {
         const ImageInfo& info = ctx.outputInfo();
-        return std::make_shared<FilePlan>(fileLayout(info), fileColor(info), ctx.settings().fileTimestamps);
+        auto plan = std::make_shared<FilePlan>(fileLayout(info), fileColor(info), ctx.settings().fileTimestamps);
+        if (keepsFileTypes_) plan->channelTypes = keptFileTypes(info, plan->layout, ctx);
+        return plan;
     }
     void compute(TileContext& ctx, const Plan& /*plan*/) const override { ctx.forwardInput(0); }
     bool isOutput() const override { return true; }
@@ -301,7 +304,27 @@ private:
         FileLayout layout;
         FileColor color;
         bool timestamps;  // RenderSettings::fileTimestamps
+        std::vector<OIIO::TypeDesc> channelTypes;  // one per file channel; empty = all pixelType(bits_)
     };
+
+    // EXR's bits: auto, as oiiotool copies a file: a channel read from a half file stays half
+    // (half the bytes to compress, the precision it had), any other (float, integer, made by a
+    // node) is float. Empty when every channel is float.
+    std::vector<OIIO::TypeDesc> keptFileTypes(const ImageInfo& info, const FileLayout& layout,
+                                              PrepareContext& ctx) const {
+        std::vector<OIIO::TypeDesc> types;
+        std::vector<std::string> half, other;
+        for (size_t i = 0; i < layout.sources.size(); ++i) {
+            const auto type = info.metadata.find(fileTypeKey(info.channels[size_t(layout.sources[i])]));
+            const bool keptHalf = type != info.metadata.end() && type->second == "half";
+            types.push_back(keptHalf ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+            (keptHalf ? half : other).push_back(layout.names[i]);
+        }
+        if (half.empty()) return {};
+        ctx.note("bits: auto = half for " + OIIO::Strutil::join(half, ", ") + " (read from half)" +
+                 (other.empty() ? "" : ", float for " + OIIO::Strutil::join(other, ", ")));
+        return types;
+    }
 
     Bits bitsParam(const NodeParams& params) const {
         const std::string text = params.string("bits");
@@ -481,6 +504,11 @@ private:
         spec.alpha_channel = indexOf(plan.layout.names, "A");
         spec.z_channel = indexOf(plan.layout.names, "Z");
         if (bits_ == Bits::U10 || bits_ == Bits::U12) spec.attribute("oiio:BitsPerSample", codeBits(bits_));
+        const auto& types = plan.channelTypes;
+        if (!types.empty() && std::all_of(types.begin(), types.end(), [&](OIIO::TypeDesc t) { return t == types[0]; }))
+            spec.set_format(types[0]);
+        else if (!types.empty())
+            spec.channelformats = types;  // OIIO converts the float rows to each channel's type
         tagColorSpace(spec, plan.color.space);
         // Our colour is already unassociated (filePixels); OIIO must not divide it again.
         if (format_.unassociatedAlpha) spec.attribute("oiio:UnassociatedAlpha", 1);
@@ -609,6 +637,7 @@ private:
     SourceLocation fileWhere_;
     const FileFormat& format_;
     Bits bits_;
+    bool keepsFileTypes_;  // EXR with bits: auto (keptFileTypes)
     std::string compression_;
     int quality_;
     ChannelRequest channels_;
@@ -641,7 +670,10 @@ NodeType writeNodeType() {
         ParamSpec::input("in", "the image to write"),
         ParamSpec::string("file", {}, "the file to write; relative paths start at the scene file").require(),
         ParamSpec::choice("bits", kBitsChoices, "auto",
-                          "pixel type, auto = the first one each format holds: " + bitsPerFormat()),
+                          "pixel type, auto = in EXR each channel half when it was read from a half file "
+                          "(as oiiotool copies: half colour stays half, a float Z float; values beyond 65504 "
+                          "become Inf), else float; in the others the first one each format holds: " +
+                              bitsPerFormat()),
         ParamSpec::any("channels", "auto",
                        "rgb (R, G, B or one grey channel), rgba, all, or a list of the image's channel names; "
                        "auto = all for EXR and float TIFF, rgb for the other files (as Nuke's Write)"),

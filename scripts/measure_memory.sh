@@ -10,24 +10,7 @@ cache_mb="${1:-256}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-/usr/bin/python3 - "$work/plate.exr" <<'PY'
-import sys
-import numpy as np
-import OpenImageIO as oiio
-w, h = 4096, 2160
-rng = np.random.default_rng(7)
-img = np.zeros((h, w, 4), np.float32)
-img[..., :3] = 0.02 + 0.2 * rng.random((h, w, 3), dtype=np.float32)
-lights = rng.random((h, w)) > 0.999
-img[lights, :3] = 8 + 40 * rng.random((int(lights.sum()), 1), dtype=np.float32)
-img[..., 3] = np.linspace(1, 10, w, dtype=np.float32)[None, :]
-spec = oiio.ImageSpec(w, h, 4, "float")
-spec.channelnames = ("R", "G", "B", "Z")
-out = oiio.ImageOutput.create(sys.argv[1])
-out.open(sys.argv[1], spec)
-out.write_image(img)
-out.close()
-PY
+/usr/bin/python3 "$root/scripts/make_bench_plate.py" "$work/plate.exr"
 
 cat >"$work/scene.yaml" <<SCENE
 filmcomp: 1

@@ -198,6 +198,49 @@ TEST(Write, ExrHalfRoundsEachValueToHalf) {
         ASSERT_EQ(out.pixels[i], nearestHalf(plate.pixels[i])) << "value " << i;
 }
 
+// bits: auto keeps what each channel was in its file, as oiiotool copies: a half EXR with a
+// float Z (the usual render) writes half colour and a float Z, bit for bit; a channel no file
+// gave (film.L of ToFilmSpace, a Constant) is float; bits: float overrides.
+TEST(Write, ExrAutoBitsKeepEachChannelsFileType) {
+    TempDir dir;
+    FileImage plate = depthPlate();
+    plate.spec.set_format(OIIO::TypeDesc::HALF);
+    plate.spec.channelformats = {OIIO::TypeDesc::HALF, OIIO::TypeDesc::HALF, OIIO::TypeDesc::HALF,
+                                 OIIO::TypeDesc::HALF, OIIO::TypeDesc::FLOAT};
+    writeFile(dir.file("plate.exr"), plate);
+    const FileImage stored = readFile(dir.file("plate.exr"));
+    ASSERT_EQ(stored.spec.channelformat(4), OIIO::TypeDesc::FLOAT);
+
+    readAndWrite(dir.file("plate.exr"), dir.file("auto.exr"));
+    const FileImage kept = readFile(dir.file("auto.exr"));
+    ASSERT_EQ(kept.spec.nchannels, 5);
+    for (int c = 0; c < 5; ++c) EXPECT_EQ(kept.spec.channelformat(c), stored.spec.channelformat(c)) << "channel " << c;
+    EXPECT_EQ(kept.pixels, stored.pixels);
+
+    readAndWrite(dir.file("plate.exr"), dir.file("float.exr"), {{"bits", "float"}});
+    const FileImage asked = readFile(dir.file("float.exr"));
+    EXPECT_EQ(asked.spec.format, OIIO::TypeDesc::FLOAT);
+    EXPECT_TRUE(asked.spec.channelformats.empty());
+    EXPECT_EQ(asked.pixels, stored.pixels);
+
+    // All half: one type for the file. A channel made by a node: float.
+    plate.spec.channelformats.clear();
+    writeFile(dir.file("half.exr"), plate);
+    GraphBuilder g;
+    g.add("plate", "Read", {{"file", dir.file("half.exr")}});
+    g.add("film", "ToFilmSpace", {{"in", "plate"}});
+    g.add("all", "Write", {{"in", "film"}, {"file", dir.file("film.exr")}});
+    g.add("rgb", "Write", {{"in", "plate"}, {"file", dir.file("rgb.exr")}});
+    Engine(g.build(), RenderOptions{}).renderOutputs();
+    const FileImage film = readFile(dir.file("film.exr"));
+    ASSERT_EQ(film.spec.channelnames.back(), "film.L");
+    EXPECT_EQ(film.spec.channelformat(0), OIIO::TypeDesc::HALF);
+    EXPECT_EQ(film.spec.channelformat(film.spec.nchannels - 1), OIIO::TypeDesc::FLOAT);
+    const FileImage rgb = readFile(dir.file("rgb.exr"));
+    EXPECT_EQ(rgb.spec.format, OIIO::TypeDesc::HALF);
+    EXPECT_TRUE(rgb.spec.channelformats.empty());
+}
+
 TEST(Write, Png8EncodesSrgbAndRounds) {
     TempDir dir;
     writeFile(dir.file("colours.exr"), knownColours());

@@ -78,6 +78,17 @@ std::string FilmCurve::describe() const {
     return os.str();
 }
 
+namespace {
+
+// sign(x) |x|^g as 2^(g log2 |x|): libm's pow was a third of a film-space round trip's CPU (9
+// calls a pixel); exp2 and log2 take 0.6 of its time. Their error grows with |g log2 x| (an ulp
+// of it, relative): below 1e-11 over every float magnitude at gammas 0.1 to 7
+// (tests/kernels/test_film_curve.cpp), far below the float the value is stored as. 0, +-1, Inf
+// and NaN come out as pow's.
+double signedPower(double x, double g) { return std::copysign(std::exp2(g * std::log2(std::fabs(x))), x); }
+
+}  // namespace
+
 double FilmCurve::hermite(const Segment& s, double x) const {
     const double h = s.x1 - s.x0, t = (x - s.x0) / h;
     const double t2 = t * t, t3 = t2 * t;
@@ -93,7 +104,7 @@ double FilmCurve::hermiteSlope(const Segment& s, double x) const {
 }
 
 double FilmCurve::apply(double x) const {
-    if (segments_.empty()) return std::copysign(std::pow(std::fabs(x), gamma_), x);
+    if (segments_.empty()) return signedPower(x, gamma_);
     const Segment& first = segments_.front();
     const Segment& last = segments_.back();
     if (x <= first.x0) return first.y0 + (x - first.x0) * first.m0;
@@ -104,7 +115,7 @@ double FilmCurve::apply(double x) const {
 }
 
 double FilmCurve::invert(double y) const {
-    if (segments_.empty()) return std::copysign(std::pow(std::fabs(y), 1.0 / gamma_), y);
+    if (segments_.empty()) return signedPower(y, 1.0 / gamma_);
     const Segment& first = segments_.front();
     const Segment& last = segments_.back();
     // End slopes are positive by construction except a degenerate flat end, which has no inverse

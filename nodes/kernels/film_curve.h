@@ -10,7 +10,7 @@ namespace filmcomp::kernels {
 
 class FilmCurve {
 public:
-    // F(x) = sign(x) |x|^gamma; gamma > 0.
+    // F(x) = sign(x) |x|^gamma; gamma > 0 (as 2^(gamma log2 |x|): within 1e-11 of pow).
     static FilmCurve gamma(double g);
     // A monotone cubic Hermite curve (Fritsch-Carlson tangents: no overshoot, so it stays
     // invertible) through points with strictly increasing x and y, continued linearly with the

@@ -1,4 +1,4 @@
-# expect: node 'plate': cannot read 'empty.exr': "empty.exr" is not an OpenEXR file
+# expect: node 'plate': cannot read 'empty.exr': the file is empty
 # at: 5:5
 filmcomp: 1
 nodes:

@@ -1,4 +1,4 @@
-# expect: node 'plate': cannot read 'text.exr': "text.exr" is not an OpenEXR file
+# expect: node 'plate': cannot read 'text.exr': not a file format filmcomp reads (EXR, TIFF, PNG, JPEG, DPX, Radiance HDR, SGI; others can be converted with oiiotool)
 # at: 5:5
 filmcomp: 1
 nodes:

@@ -1,9 +1,10 @@
 // libFuzzer target for image files through Read and Defocus's aperture image (scripts/fuzz.sh
 // builds and runs it).
 //
-// Byte 0 of an input picks the file's extension (so OIIO tries that format's reader first, the
-// way a user's file name would) and, with its top bit, whether the image is a Read or an
-// aperture image; the other bytes are the file. The contract under test: describing and
+// Byte 0 of an input picks the file's extension (a user's name for it: the reader is chosen by
+// the content, nodes/image_file_guard.cpp) and, with its top bit, whether the image is a Read or
+// an aperture image; the other bytes are the file. Formats Read refuses stay in the list: their
+// seeds mutate into the formats it reads. The contract under test: describing and
 // rendering the image either works or throws filmcomp::Error, whatever the bytes; nothing else
 // may escape, and nothing may crash, leak, overflow or hit undefined behaviour (the target is
 // built with ASan + UBSan). Images whose header claims more than a small size are refused by the

@@ -8,6 +8,7 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -117,6 +118,49 @@ std::vector<float> pixelsOf(const std::string& path) {
     return px;
 }
 
+// An RLE-compressed SGI image (OIIO 2.4 writes SGI uncompressed only) of width x height x
+// channels values v = (7x + 3y + 50c) mod 256 (16-bit: v * 257), each row one literal run per
+// 127 values then a 0 count, rows in the file in table order. The first row's table entries
+// are at 512 + 4 * 0 (start) and 512 + 4 * height * channels (length).
+std::string sgiRle(int width, int height, int channels, int bytesPerValue) {
+    const size_t entries = size_t(height) * size_t(channels);
+    std::string file(512 + 8 * entries, '\0');
+    auto put16 = [&](size_t at, unsigned v) {
+        file[at] = char(v >> 8);
+        file[at + 1] = char(v & 0xff);
+    };
+    put16(0, 474);
+    file[2] = 1;  // RLE
+    file[3] = char(bytesPerValue);
+    put16(4, channels == 1 ? 2 : 3);
+    put16(6, unsigned(width));
+    put16(8, unsigned(height));
+    put16(10, unsigned(channels));
+    put16(16, bytesPerValue == 1 ? 255 : 65535);  // pixmax (big-endian int32, low half)
+    for (int c = 0; c < channels; ++c)
+        for (int y = 0; y < height; ++y) {
+            std::string row;
+            auto word = [&](unsigned v) {
+                if (bytesPerValue == 2) row += char(v >> 8);
+                row += char(v & 0xff);
+            };
+            for (int x = 0; x < width; x += 127) {
+                const int run = std::min(127, width - x);
+                word(0x80u | unsigned(run));
+                for (int i = x; i < x + run; ++i) {
+                    const unsigned v = unsigned(7 * i + 3 * y + 50 * c) % 256;
+                    word(bytesPerValue == 1 ? v : v * 257);
+                }
+            }
+            word(0);
+            const size_t entry = size_t(y) + size_t(c) * size_t(height);
+            putBigEndian(file, 512 + 4 * entry, uint32_t(file.size()));
+            putBigEndian(file, 512 + 4 * (entries + entry), uint32_t(row.size()));
+            file += row;
+        }
+    return file;
+}
+
 // --- Broken files ---------------------------------------------------------------------------
 
 TEST(RobustImageFiles, TruncatedPngIsOneLineWithoutLibpngChatter) {
@@ -179,6 +223,92 @@ TEST(RobustImageFiles, CorruptJpeg) {
     std::string jpg = noiseImage("jpg", OIIO::TypeDesc::UINT8);
     for (size_t i = 2; i < 400 && i < jpg.size(); i += 5) jpg[i] = char(jpg[i] ^ 0x33);
     expectReadRefused("corrupt.jpg", jpg, {"cannot read 'corrupt.jpg'"});
+}
+
+// OIIO 2.4's SGI reader reads and writes outside its buffers on these (scripts/fuzz.sh found
+// the first: a zsize of 0 leaves its RLE offset table empty); nodes/sgi_file_check.cpp refuses
+// them before OIIO opens the file, whatever its name.
+TEST(RobustImageFiles, DamagedSgiFilesAreRefusedBeforeOiioReadsThem) {
+    const std::string rgb = sgiRle(9, 5, 3, 1), wide = sgiRle(9, 5, 1, 2);
+    const size_t firstLength = 512 + 4 * 15;
+    struct Damage {
+        const char* what;
+        std::string bytes;
+        const char* says;
+    };
+    std::vector<Damage> damages;
+    std::string noChannels = rgb;
+    noChannels[4] = 0, noChannels[5] = 2, noChannels[10] = 0, noChannels[11] = 0;  // dimension 2, zsize 0
+    damages.push_back({"an empty offset table", noChannels, "offset table is smaller than the image"});
+    std::string longRun = rgb;
+    longRun[size_t(uint8_t(rgb[512 + 1]) << 16 | uint8_t(rgb[512 + 2]) << 8 | uint8_t(rgb[512 + 3]))] = char(0x80 | 10);
+    damages.push_back({"a run longer than the row", longRun, "corrupt SGI RLE data in row 0 of channel 0"});
+    std::string oddLength = wide;
+    oddLength[512 + 4 * 5 + 3] = char(oddLength[512 + 4 * 5 + 3] - 1);
+    damages.push_back({"a 16-bit row of an odd byte count", oddLength, "corrupt SGI RLE data in row 0"});
+    std::string threeBytes = rgb;
+    threeBytes[2] = 0, threeBytes[3] = 3;
+    damages.push_back({"3 bytes per channel", threeBytes, "SGI bytes per channel is 3"});
+    std::string beyond = rgb;
+    putBigEndian(beyond, firstLength, 1u << 20);
+    damages.push_back({"a row beyond the end", beyond, "lies beyond the end of the file"});
+    damages.push_back({"a header cut short", rgb.substr(0, 300), "SGI header cut short"});
+    for (const Damage& d : damages)
+        for (const char* name : {"damaged.sgi", "damaged.png"}) {
+            SCOPED_TRACE(std::string(d.what) + " as " + name);
+            expectReadRefused(name, d.bytes, {"cannot read", d.says});
+        }
+}
+
+// A DPX header's pixel origin (x offset) is a 32-bit field: near 2^31 the window's far edge
+// overflows an int (scripts/fuzz.sh found it in Read's first look at the file).
+TEST(RobustImageFiles, WindowBeyondTheCoordinateRangeIsRefused) {
+    std::string dpx = noiseImage("dpx", OIIO::TypeDesc::UINT8, 0, 6, 5);
+    ASSERT_EQ(dpx.compare(0, 4, "XPDS"), 0) << "OIIO wrote a little-endian DPX";
+    const uint32_t xOffset = 2147483000u;  // the orientation header's X offset, at byte 1408
+    std::memcpy(&dpx[1408], &xOffset, 4);
+    expectReadRefused("far.dpx", dpx, {"cannot read 'far.dpx'", "at 2147483000, 0", "beyond +-2^30 pixels"});
+}
+
+// OIIO 2.4 would try a file on every reader it has (PSD, RLA, FITS...), many of which trust
+// their files: Read takes the formats a compositor works in, each by its magic number.
+TEST(RobustImageFiles, FormatsOutsideTheReadSetAreRefusedByContent) {
+    for (const char* extension : {"bmp", "gif", "tga", "ppm"}) {
+        SCOPED_TRACE(extension);
+        const std::string bytes = noiseImage(extension, OIIO::TypeDesc::UINT8, 0, 8, 6);
+        expectReadRefused(std::string("plate.") + extension, bytes, {"cannot read", "not a file format filmcomp reads"});
+        // A misleading name changes nothing.
+        expectReadRefused("plate.exr", bytes, {"cannot read", "not a file format filmcomp reads"});
+    }
+}
+
+TEST(RobustImageFiles, AFileReadsByItsContentWhateverItsName) {
+    RobustFolder f;
+    f.write("png.exr", noiseImage("png", OIIO::TypeDesc::UINT8, 0, 8, 6));
+    f.scene(readScene("png.exr"));
+    EXPECT_TRUE(succeeded(f.run("render scene.yaml --quiet", 30)));
+}
+
+// OIIO 2.4's DPX reader allocates a header's user-data size (gigabytes, several times over) and
+// writes past one-channel 10-bit filled rows whose width is not a multiple of 3.
+TEST(RobustImageFiles, DamagedDpxHeadersAreRefusedBeforeOiioReadsThem) {
+    std::string dpx = noiseImage("dpx", OIIO::TypeDesc::UINT8, 0, 7, 5);
+    ASSERT_EQ(dpx.compare(0, 4, "XPDS"), 0) << "OIIO wrote a little-endian DPX";
+    auto put32 = [](std::string bytes, size_t at, uint32_t v) {
+        std::memcpy(&bytes[at], &v, 4);
+        return bytes;
+    };
+    auto put8 = [](std::string bytes, size_t at, uint8_t v) {
+        bytes[at] = char(v);
+        return bytes;
+    };
+    expectReadRefused("user.dpx", put32(dpx, 32, 0xF0000000u), {"claims 4026531840 bytes of user data"});
+    expectReadRefused("wide.dpx", put32(dpx, 772, 1u << 21), {"claims 2097152 x 5 pixels"});
+    expectReadRefused("bits.dpx", put8(dpx, 780 + 23, 9), {"9-bit samples"});
+    // Element 0 as one luma channel (descriptor 6), 10 bits, filled method A (packing 1).
+    std::string filled = put8(put8(dpx, 780 + 20, 6), 780 + 23, 10);
+    filled[780 + 24] = 1, filled[780 + 25] = 0;
+    expectReadRefused("filled.dpx", filled, {"one-channel 10-bit filled, 7 pixels wide"});
 }
 
 TEST(RobustImageFiles, ZeroByteFiles) {
@@ -382,6 +512,26 @@ TEST(RobustImageFiles, MipMappedExrRendersItsTopLevel) {
                                                  f.path("mip.exr").string(), config))
         << OIIO::geterror();
     expectRendersExactly(f, "mip.exr", pixelsOf(f.path("flat.exr").string()));
+}
+
+TEST(RobustImageFiles, RleSgiFilesRender) {
+    RobustFolder f;
+    for (int bytes : {1, 2}) {
+        const std::string name = "rle" + std::to_string(bytes) + ".sgi";
+        f.write(name, sgiRle(300, 7, 3, bytes));
+        const std::vector<float> expected = pixelsOf(f.path(name).string());
+        ASSERT_EQ(expected.size(), size_t(300 * 7 * 3));
+        // Row 0 of the image is the file's last row (SGI stores bottom-up): v(x = 1, y = 6, c = 2).
+        EXPECT_FLOAT_EQ(expected[3 + 2], float((7 + 18 + 100) % 256) / 255.f);
+        // As stored: an 8/16-bit file would otherwise be decoded from its display encoding. One
+        // output name per file: OIIO's image cache (pixelsOf) may keep an earlier file's pixels.
+        const std::string out = "out" + std::to_string(bytes) + ".exr";
+        f.scene(sceneHeader() + "  - {id: plate, type: Read, file: " + name + ", colorspace: raw}\n" +
+                "  - {id: out, type: Write, in: plate, file: " + out + "}\n");
+        const CliResult r = f.run("render scene.yaml --quiet --tile-size 16", 60);
+        EXPECT_TRUE(succeeded(r));
+        EXPECT_EQ(pixelsOf(f.path(out).string()), expected);
+    }
 }
 
 // --- Aperture images ------------------------------------------------------------------------

@@ -1,0 +1,65 @@
+// The gamma film curve computes x^g as 2^(g log2 x), faster than std::pow: its error against
+// std::pow over every float magnitude (and the ratios to film.L FromFilmSpace inverts), and how
+// rarely the float a film value is stored as differs from the one std::pow would give.
+#include "nodes/kernels/film_curve.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace {
+
+using filmcomp::kernels::FilmCurve;
+
+// The default 2.2 first; the inverse curve raises to 1 / g.
+const double kGammas[] = {2.2, 1.0, 2.0, 0.5, 1.8, 3.7, 0.1, 7.0};
+
+TEST(FilmCurveGamma, WithinOneIn1e11OfStdPowOverTheFloatRange) {
+    std::mt19937_64 random(16);
+    // log-uniform magnitudes from 2^-150 to 2^128, both signs: subnormal floats to FLT_MAX, and
+    // the ratios of one float to another around them.
+    std::uniform_real_distribution<double> exponent(-150, 128);
+    long long roundedDifferently = 0, values = 0;
+    for (double g : kGammas) {
+        const FilmCurve curve = FilmCurve::gamma(g);
+        double worst = 0;
+        for (int i = 0; i < 100000; ++i) {
+            const double x = (i % 2 ? -1 : 1) * std::exp2(exponent(random));
+            for (const auto& [value, exact] : {std::pair{curve.apply(x), std::copysign(std::pow(std::fabs(x), g), x)},
+                                              std::pair{curve.invert(x), std::copysign(std::pow(std::fabs(x), 1 / g), x)}}) {
+                if (exact == 0 || std::isinf(exact)) {
+                    EXPECT_EQ(value, exact) << x << " with gamma " << g;
+                    continue;
+                }
+                worst = std::max(worst, std::fabs(value - exact) / std::fabs(exact));
+                ++values;
+                if (float(value) != float(exact)) ++roundedDifferently;
+            }
+        }
+        EXPECT_LT(worst, 1e-11) << "gamma " << g;
+    }
+    // Float steps are 6e-8 relative: a float differs only where the exact value lies within
+    // the error of a rounding boundary, a few in a million.
+    EXPECT_LT(double(roundedDifferently) / double(values), 1e-5) << roundedDifferently << " of " << values;
+}
+
+TEST(FilmCurveGamma, ZeroOneInfAndNanAreStdPows) {
+    const double inf = std::numeric_limits<double>::infinity();
+    for (double g : kGammas) {
+        SCOPED_TRACE(g);
+        const FilmCurve curve = FilmCurve::gamma(g);
+        for (double x : {0.0, -0.0, 1.0, -1.0, inf, -inf}) {
+            EXPECT_EQ(curve.apply(x), std::copysign(std::pow(std::fabs(x), g), x)) << x;
+            EXPECT_EQ(std::signbit(curve.apply(x)), std::signbit(x)) << x;
+        }
+        EXPECT_TRUE(std::isnan(curve.apply(std::numeric_limits<double>::quiet_NaN())));
+        EXPECT_TRUE(std::isnan(curve.invert(std::numeric_limits<double>::quiet_NaN())));
+    }
+    // Exact where the logarithm is: powers of two to whole powers.
+    EXPECT_EQ(FilmCurve::gamma(2).apply(8.0), 64.0);
+    EXPECT_EQ(FilmCurve::gamma(3).apply(-0.25), -1.0 / 64);
+}
+
+}  // namespace

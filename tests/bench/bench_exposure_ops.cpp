@@ -58,7 +58,8 @@ void add(const std::string& name, int width, int height, const std::string& op, 
         ->UseRealTime();
 }
 
-std::string defocus(int maxDiameter, const std::string& quality, bool occlusion, bool antialias = true) {
+// The node's defaults (binary stains) unless `antialias`.
+std::string defocus(int maxDiameter, const std::string& quality, bool occlusion, bool antialias = false) {
     return "type: Defocus, quality: " + quality + ", occlusion: " + (occlusion ? "true" : "false") +
            ", antialias: " + (antialias ? "true" : "false") + ", curve: {points: [[1, 0], [10, " +
            std::to_string(maxDiameter) + "]]}";
@@ -77,12 +78,12 @@ void registerAll() {
     for (int d : {16, 64})
         add("Defocus/" + hd + "/d" + std::to_string(d) + "/reference/threads2", 2048, 1080, defocus(d, "reference", false), 2,
             1);
-    // What anti-aliased stains cost (docs/antialias.md): the same frames with the paper's binary masks.
+    // What anti-aliased stains cost (docs/antialias.md): the same frames with antialias: true.
     for (int d : {16, 64, 128})
         for (const bool occlusion : {false, true})
             add("Defocus/" + hd + "/d" + std::to_string(d) + "/exact" + (occlusion ? "+occlusion" : "") +
-                    "/binary/threads2",
-                2048, 1080, defocus(d, "exact", occlusion, false), 2, 2);
+                    "/antialias/threads2",
+                2048, 1080, defocus(d, "exact", occlusion, true), 2, 2);
     add("Defocus/4096x2160/d128/exact/threads2", 4096, 2160, defocus(128, "exact", false), 2, 1);
     add("Defocus/4096x2160/d128/exact+occlusion/threads2", 4096, 2160, defocus(128, "exact", true), 2, 1);
     // A shot mostly in focus: the nearest sixth of the depths blurs up to 128 px, the rest is

@@ -221,6 +221,7 @@ ImageFile::ImageFile(std::string path, std::string what, SourceLocation where)
     StderrCapture capture;
     if (const std::string why = whyUnreadable(path_); !why.empty()) fail(why);
     const ReaderChoice reader = chooseReader(path_);
+    if (reader.error != 0) fail(systemError(reader.error));
     if (!reader.refusal.empty()) fail(reader.refusal);
     // Created by the format's name, OIIO uses that reader only (never tries the others).
     in_ = OIIO::ImageInput::create(reader.format, false, &config);

@@ -1,8 +1,11 @@
 #include "nodes/image_file_guard.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <set>
+#include <utility>
 #include <vector>
 
 #include <fcntl.h>
@@ -103,6 +106,11 @@ std::string whySgiIsUnsafe(const ReadOnlyFile& file, long long size) {
     if (size < kSgiHeaderBytes + 8 * entries) return "the SGI RLE offset table is cut short";
     std::vector<unsigned char> tables(size_t(8 * entries));
     if (!file.read(kSgiHeaderBytes, tables.size(), tables.data())) return "the SGI RLE offset table is cut short";
+    // Writers may share identical rows; each is checked once. Rows that are not shared do not
+    // overlap, so together they are at most the file: more means rows laid over one another,
+    // whose checking alone would read the file many times over.
+    std::set<std::pair<long long, long long>> checked;
+    long long scanned = 0;
     std::vector<unsigned char> row;
     for (long long c = 0; c < channels; ++c)
         for (long long y = 0; y < height; ++y) {
@@ -111,6 +119,9 @@ std::string whySgiIsUnsafe(const ReadOnlyFile& file, long long size) {
             const long long length = bigEndian32(&tables[size_t(4 * (entries + entry))]);
             const std::string where = "row " + std::to_string(y) + " of channel " + std::to_string(c);
             if (start + length > size) return "the SGI RLE data of " + where + " lies beyond the end of the file";
+            if (!checked.insert({start, length}).second) continue;
+            scanned += length;
+            if (scanned > size) return "the SGI RLE rows overlap one another";
             row.resize(size_t(length));
             if (!file.read(start, row.size(), row.data()) || !rleRowFits(row, bytesPerValue, xsize))
                 return "corrupt SGI RLE data in " + where;
@@ -119,11 +130,25 @@ std::string whySgiIsUnsafe(const ReadOnlyFile& file, long long size) {
 }
 
 
-// Why OIIO 2.4 must not read this DPX file, "" when it may (the bounds its later releases check):
+// How many values a DPX element's pixel has, as OIIO 2.4's libdpx counts them: one unless the
+// descriptor says RGB(A), a 4:2:2 or 4:4:4 video layout or a user-defined 2 to 8 components.
+int dpxComponents(unsigned descriptor) {
+    switch (descriptor) {
+        case 50: case 102: return 3;           // RGB, CbYCr
+        case 51: case 52: case 103: return 4;  // RGBA, ABGR, CbYCrA
+        case 100: return 2;                    // CbYCrY
+        case 101: return 3;                    // CbYACrYA
+        default: break;
+    }
+    return descriptor >= 150 && descriptor <= 156 ? int(descriptor) - 148 : 1;
+}
+
+// Why OIIO 2.4 must not read this DPX file, "" when it may (bounds its later releases check):
 // a user-data size beyond the file (2.4 allocates it, several times over, before anything
-// else), elements other than 1 to 8, a width or height above 2^20 (its offsets overflow 32-bit
-// ints), a bit depth DPX does not have, and one-channel 10-bit "filled" rows whose width is not a
-// multiple of 3 (2.4 swaps past the end of the row).
+// else); a frame whose decode buffer (pixels x up to 4 values x their bytes, RGB conversion
+// included) or row offsets overflow the 32-bit ints 2.4 computes them in, which then sizes the
+// buffer far too small for the rows it reads; a bit depth DPX does not have; and one-channel
+// 10-bit "filled" rows whose width is not a multiple of 3 (2.4 swaps past the end of the row).
 std::string whyDpxIsUnsafe(const ReadOnlyFile& file, long long size) {
     constexpr size_t kHeaderBytes = 780 + 8 * 72;  // file and image headers, 8 image elements
     unsigned char header[kHeaderBytes] = {};
@@ -131,25 +156,31 @@ std::string whyDpxIsUnsafe(const ReadOnlyFile& file, long long size) {
     const bool big = std::memcmp(header, "SDPX", 4) == 0;
     auto u16 = [&](size_t at) { return big ? bigEndian16(header + at) : littleEndian16(header + at); };
     auto u32 = [&](size_t at) { return big ? bigEndian32(header + at) : littleEndian32(header + at); };
+    constexpr uint32_t kUndefined = 0xFFFFFFFFu;
     const uint32_t userBytes = u32(32);
-    if (userBytes != 0 && userBytes != 0xFFFFFFFFu && userBytes > size)
+    if (userBytes != 0 && userBytes != kUndefined && userBytes > size)
         return "the DPX header claims " + std::to_string(userBytes) + " bytes of user data in a file of " +
                std::to_string(size);
-    const unsigned elements = u16(770);
-    if (elements < 1 || elements > 8) return "the DPX header claims " + std::to_string(elements) + " image elements, not 1 to 8";
-    const uint32_t width = u32(772), height = u32(776);
-    constexpr uint32_t kMaxSide = 1u << 20;
-    if (width < 1 || height < 1 || width > kMaxSide || height > kMaxSide)
-        return "the DPX header claims " + std::to_string(width) + " x " + std::to_string(height) +
-               " pixels (1 to 2^20 a side)";
-    for (unsigned e = 0; e < elements; ++e) {
+    const long long width = u32(772), height = u32(776);
+    constexpr long long kIntLimit = 1LL << 31;
+    // OIIO 2.4 counts the elements itself when the header's count is not 1 to 8: every slot
+    // whose descriptor is defined (not 255) is checked.
+    for (unsigned e = 0; e < 8; ++e) {
         const size_t at = 780 + 72 * size_t(e);
         const unsigned descriptor = header[at + 20], bits = header[at + 23], packing = u16(at + 24);
+        if (descriptor == 255) continue;
+        const std::string element = "DPX image element " + std::to_string(e);
         if (bits != 1 && bits != 8 && bits != 10 && bits != 12 && bits != 16 && bits != 32 && bits != 64)
-            return "DPX image element " + std::to_string(e) + " has " + std::to_string(bits) + "-bit samples";
-        const bool oneComponent = descriptor <= 8 && descriptor != 5;  // user-defined, R, G, B, A, Y, chroma, Z
-        if (oneComponent && bits == 10 && (packing == 1 || packing == 2) && width % 3 != 0)
-            return "DPX image element " + std::to_string(e) + " is one-channel 10-bit filled, " + std::to_string(width) +
+            return element + " has " + std::to_string(bits) + "-bit samples";
+        const long long bytes = bits == 1 ? 8 : bits <= 8 ? 1 : bits <= 16 ? 2 : bits / 8;
+        const long long values = std::max(dpxComponents(descriptor), 4);
+        const uint32_t rowPadding = u32(at + 32);
+        const long long padding = rowPadding == kUndefined ? 0 : rowPadding;
+        if (width * height * values * bytes >= kIntLimit || height * (width * values * bytes + padding) >= kIntLimit)
+            return element + " (" + std::to_string(width) + " x " + std::to_string(height) + " pixels of " +
+                   std::to_string(bits) + "-bit samples) is beyond the 2 GB OIIO 2.4 can address in a DPX frame";
+        if (dpxComponents(descriptor) == 1 && bits == 10 && (packing == 1 || packing == 2) && width % 3 != 0)
+            return element + " is one-channel 10-bit filled, " + std::to_string(width) +
                    " pixels wide: OIIO 2.4 reads such rows only when the width is a multiple of 3";
     }
     return "";
@@ -160,9 +191,10 @@ std::string whyDpxIsUnsafe(const ReadOnlyFile& file, long long size) {
 ReaderChoice chooseReader(const std::string& path) {
     const ReadOnlyFile file(path);
     const long long size = file.isOpen() ? file.size() : -1;
+    if (size < 0) return {"", "", errno};
     unsigned char magic[8] = {};
-    const size_t got = size > 0 ? size_t(std::min<long long>(size, 8)) : 0;
-    if (got > 0 && !file.read(0, got, magic)) return {"", "its first bytes cannot be read"};
+    const size_t got = size_t(std::min<long long>(size, 8));
+    if (got > 0 && !file.read(0, got, magic)) return {"", "", errno ? errno : EIO};
     auto starts = [&](const char* bytes, size_t n) { return got >= n && std::memcmp(magic, bytes, n) == 0; };
     ReaderChoice choice;
     if (starts("\x76\x2f\x31\x01", 4)) choice.format = "openexr";

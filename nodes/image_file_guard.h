@@ -14,6 +14,7 @@ namespace filmcomp::nodes {
 struct ReaderChoice {
     std::string format;   // OIIO's name of the reader, e.g. "openexr"; empty when refused
     std::string refusal;  // why not, in a few words, when refused
+    int error = 0;        // errno when the file could not be opened or read (no format, no refusal)
 };
 
 // The reader for the file at `path` (a regular file the caller could open): EXR, TIFF, PNG,

@@ -2,6 +2,7 @@
 
 #include "nodes/channels.h"
 #include "nodes/color_transform.h"
+#include "nodes/film_space.h"
 
 #include <filmcomp/output_file.h>
 
@@ -309,9 +310,12 @@ private:
 
     // EXR's bits: auto, as oiiotool copies a file: a channel read from a half file stays half
     // (half the bytes to compress, the precision it had), any other (float, integer, made by a
-    // node) is float. Empty when every channel is float.
+    // node) is float. Film-space values (L * F(c), far beyond half's 65504 for a bright light)
+    // are float; back from film space the colour is the file's again. Empty when every channel
+    // is float.
     std::vector<OIIO::TypeDesc> keptFileTypes(const ImageInfo& info, const FileLayout& layout,
                                               PrepareContext& ctx) const {
+        if (isFilmSpace(info)) return {};
         std::vector<OIIO::TypeDesc> types;
         std::vector<std::string> half, other;
         for (size_t i = 0; i < layout.sources.size(); ++i) {

@@ -223,22 +223,28 @@ TEST(Write, ExrAutoBitsKeepEachChannelsFileType) {
     EXPECT_TRUE(asked.spec.channelformats.empty());
     EXPECT_EQ(asked.pixels, stored.pixels);
 
-    // All half: one type for the file. A channel made by a node: float.
+    // All half: one type for the file. Film-space values (L * F(c), beyond half's range for a
+    // bright light) are float; back from film space the colour is half again; a channel a node
+    // made (a Constant's) is float.
     plate.spec.channelformats.clear();
     writeFile(dir.file("half.exr"), plate);
     GraphBuilder g;
     g.add("plate", "Read", {{"file", dir.file("half.exr")}});
     g.add("film", "ToFilmSpace", {{"in", "plate"}});
-    g.add("all", "Write", {{"in", "film"}, {"file", dir.file("film.exr")}});
-    g.add("rgb", "Write", {{"in", "plate"}, {"file", dir.file("rgb.exr")}});
+    g.add("back", "FromFilmSpace", {{"in", "film"}});
+    g.add("flat", "Constant", {{"size", Value(Value::List{40, 30})}});
+    g.add("filmOut", "Write", {{"in", "film"}, {"file", dir.file("film.exr")}});
+    g.add("backOut", "Write", {{"in", "back"}, {"file", dir.file("back.exr")}});
+    g.add("flatOut", "Write", {{"in", "flat"}, {"file", dir.file("flat.exr")}});
     Engine(g.build(), RenderOptions{}).renderOutputs();
     const FileImage film = readFile(dir.file("film.exr"));
     ASSERT_EQ(film.spec.channelnames.back(), "film.L");
-    EXPECT_EQ(film.spec.channelformat(0), OIIO::TypeDesc::HALF);
-    EXPECT_EQ(film.spec.channelformat(film.spec.nchannels - 1), OIIO::TypeDesc::FLOAT);
-    const FileImage rgb = readFile(dir.file("rgb.exr"));
-    EXPECT_EQ(rgb.spec.format, OIIO::TypeDesc::HALF);
-    EXPECT_TRUE(rgb.spec.channelformats.empty());
+    EXPECT_EQ(film.spec.format, OIIO::TypeDesc::FLOAT);
+    EXPECT_TRUE(film.spec.channelformats.empty());
+    const FileImage back = readFile(dir.file("back.exr"));
+    EXPECT_EQ(back.spec.format, OIIO::TypeDesc::HALF);
+    EXPECT_TRUE(back.spec.channelformats.empty());
+    EXPECT_EQ(readFile(dir.file("flat.exr")).spec.format, OIIO::TypeDesc::FLOAT);
 }
 
 TEST(Write, Png8EncodesSrgbAndRounds) {

@@ -27,6 +27,8 @@ TEST(FilmCurveGamma, WithinOneIn1e11OfStdPowOverTheFloatRange) {
         double worst = 0;
         for (int i = 0; i < 100000; ++i) {
             const double x = (i % 2 ? -1 : 1) * std::exp2(exponent(random));
+            // Results below double's normal range (x^7 of a tiny x) have ulps far above 1e-11.
+            if (std::fabs(g * std::log2(std::fabs(x))) > 1000 || std::fabs(std::log2(std::fabs(x)) / g) > 1000) continue;
             for (const auto& [value, exact] : {std::pair{curve.apply(x), std::copysign(std::pow(std::fabs(x), g), x)},
                                               std::pair{curve.invert(x), std::copysign(std::pow(std::fabs(x), 1 / g), x)}}) {
                 if (exact == 0 || std::isinf(exact)) {

@@ -226,7 +226,7 @@ TEST(RobustImageFiles, CorruptJpeg) {
 }
 
 // OIIO 2.4's SGI reader reads and writes outside its buffers on these (scripts/fuzz.sh found
-// the first: a zsize of 0 leaves its RLE offset table empty); nodes/sgi_file_check.cpp refuses
+// the first: a zsize of 0 leaves its RLE offset table empty); nodes/image_file_guard.cpp refuses
 // them before OIIO opens the file, whatever its name.
 TEST(RobustImageFiles, DamagedSgiFilesAreRefusedBeforeOiioReadsThem) {
     const std::string rgb = sgiRle(9, 5, 3, 1), wide = sgiRle(9, 5, 1, 2);
@@ -253,6 +253,17 @@ TEST(RobustImageFiles, DamagedSgiFilesAreRefusedBeforeOiioReadsThem) {
     putBigEndian(beyond, firstLength, 1u << 20);
     damages.push_back({"a row beyond the end", beyond, "lies beyond the end of the file"});
     damages.push_back({"a header cut short", rgb.substr(0, 300), "SGI header cut short"});
+    // 600 rows of 300 values laid over one another, each a valid row of its own: the data is
+    // 900 one-value runs (count 1, value), row k starts at run k. Checked alone, they would read
+    // 60 times the file.
+    const size_t dataStart = 512 + 8 * 600;
+    std::string overlapping = sgiRle(300, 200, 3, 1).substr(0, dataStart);
+    for (int run = 0; run < 900; ++run) overlapping += std::string("\x01\x40", 2);
+    for (uint32_t entry = 0; entry < 600; ++entry) {
+        putBigEndian(overlapping, 512 + 4 * entry, uint32_t(dataStart + 2 * entry));
+        putBigEndian(overlapping, 512 + 4 * (600 + entry), 600);
+    }
+    damages.push_back({"rows laid over one another", overlapping, "SGI RLE rows overlap"});
     for (const Damage& d : damages)
         for (const char* name : {"damaged.sgi", "damaged.png"}) {
             SCOPED_TRACE(std::string(d.what) + " as " + name);
@@ -303,12 +314,18 @@ TEST(RobustImageFiles, DamagedDpxHeadersAreRefusedBeforeOiioReadsThem) {
         return bytes;
     };
     expectReadRefused("user.dpx", put32(dpx, 32, 0xF0000000u), {"claims 4026531840 bytes of user data"});
-    expectReadRefused("wide.dpx", put32(dpx, 772, 1u << 21), {"claims 2097152 x 5 pixels"});
+    // A width the file has no pixels for: OIIO's own error.
+    expectReadRefused("wide.dpx", put32(dpx, 772, 1u << 21), {"cannot read 'wide.dpx'"});
     expectReadRefused("bits.dpx", put8(dpx, 780 + 23, 9), {"9-bit samples"});
     // Element 0 as one luma channel (descriptor 6), 10 bits, filled method A (packing 1).
     std::string filled = put8(put8(dpx, 780 + 20, 6), 780 + 23, 10);
     filled[780 + 24] = 1, filled[780 + 25] = 0;
     expectReadRefused("filled.dpx", filled, {"one-channel 10-bit filled, 7 pixels wide"});
+    // Composite video (descriptor 9) is one channel too.
+    expectReadRefused("video.dpx", put8(filled, 780 + 20, 9), {"one-channel 10-bit filled"});
+    // 64-bit samples of a frame whose decode buffer's size overflows OIIO 2.4's 32-bit int.
+    expectReadRefused("huge.dpx", put32(put32(put8(dpx, 780 + 23, 64), 772, 699051), 776, 256),
+                      {"beyond the 2 GB OIIO 2.4 can address"});
 }
 
 TEST(RobustImageFiles, ZeroByteFiles) {

@@ -173,10 +173,12 @@ std::string whyDpxIsUnsafe(const ReadOnlyFile& file, long long size) {
         if (bits != 1 && bits != 8 && bits != 10 && bits != 12 && bits != 16 && bits != 32 && bits != 64)
             return element + " has " + std::to_string(bits) + "-bit samples";
         const long long bytes = bits == 1 ? 8 : bits <= 8 ? 1 : bits <= 16 ? 2 : bits / 8;
-        const long long values = std::max(dpxComponents(descriptor), 4);
+        const long long pixelBytes = std::max(dpxComponents(descriptor), 4) * bytes;  // at most 64
         const uint32_t rowPadding = u32(at + 32);
         const long long padding = rowPadding == kUndefined ? 0 : rowPadding;
-        if (width * height * values * bytes >= kIntLimit || height * (width * values * bytes + padding) >= kIntLimit)
+        // Width and height are at most 2^32 - 1 each: divided, never multiplied past 2^63.
+        const long long rowBytes = width * pixelBytes + padding;
+        if (width > kIntLimit / pixelBytes || (height > 0 && rowBytes > (kIntLimit - 1) / height))
             return element + " (" + std::to_string(width) + " x " + std::to_string(height) + " pixels of " +
                    std::to_string(bits) + "-bit samples) is beyond the 2 GB OIIO 2.4 can address in a DPX frame";
         if (dpxComponents(descriptor) == 1 && bits == 10 && (packing == 1 || packing == 2) && width % 3 != 0)

@@ -40,7 +40,7 @@ FilmCurve curveParam(const NodeParams& p) {
 
 class ToFilmSpace final : public Node {
 public:
-    explicit ToFilmSpace(const NodeParams& p) : Node(p.decl()), curve_(curveParam(p)) {
+    explicit ToFilmSpace(const NodeParams& p) : Node(p.decl()), curve_(curveParam(p)), curveOnHalfs_(curve_) {
         const std::vector<double> w = p.numbers("luminance");
         if (w.size() != 3) p.fail("luminance", "expected 3 weights for R, G, B");
         for (int c = 0; c < 3; ++c) weights_[c] = w[size_t(c)];
@@ -90,10 +90,11 @@ public:
             // make a pixel subtract light from its neighbours.
             double weight = std::max(0.0, weights_[0] * colour[0] + weights_[1] * colour[1] + weights_[2] * colour[2]);
             const double a = alpha >= 0 ? sanitiser.finite(s[alpha]) : 0.0;
-            // F once per value (a pow for gamma curves, most of this node's time); again only for
-            // the rare pixel limitBrightness darkens.
+            // F once per value (a log2 and an exp2 for gamma curves, most of this node's time, but
+            // a table lookup for a half file's values); again only for the rare pixel
+            // limitBrightness darkens.
             double curved[3];
-            for (int k = 0; k < 3; ++k) curved[k] = curve_.apply(colour[k]);
+            for (int k = 0; k < 3; ++k) curved[k] = curveOnHalfs_.apply(float(colour[k]));
             if (!fitsFilmSpace(weight, curved)) {
                 limitBrightness(colour, weight);
                 for (int k = 0; k < 3; ++k) curved[k] = curve_.apply(colour[k]);
@@ -134,6 +135,7 @@ private:
     }
 
     FilmCurve curve_;
+    kernels::HalfCurveTable curveOnHalfs_;
     double weights_[3];
 };
 

@@ -139,4 +139,17 @@ double FilmCurve::invert(double y) const {
     return x;
 }
 
+HalfCurveTable::HalfCurveTable(const FilmCurve& curve) : curve_(curve), table_(size_t(1) << 16, 0.0) {
+    for (uint32_t sign = 0; sign < 2; ++sign) {
+        table_[indexOf(sign << 31)] = curve.apply(sign ? -0.0 : 0.0);
+        for (uint32_t exponent = 113; exponent <= 142; ++exponent)
+            for (uint32_t mantissa = 0; mantissa < 1024; ++mantissa) {
+                const uint32_t bits = sign << 31 | exponent << 23 | mantissa << 13;
+                float x;
+                std::memcpy(&x, &bits, sizeof x);
+                table_[indexOf(bits)] = curve.apply(x);
+            }
+    }
+}
+
 }  // namespace filmcomp::kernels

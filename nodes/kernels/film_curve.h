@@ -2,6 +2,8 @@
 // The user function F of the paper's film space ("a gamma, or a LUT drawn by a Bezier curve")
 // and its inverse. F must be invertible on the whole real line so that FromFilmSpace can undo
 // it after any amount of mixing, HDR values included.
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,6 +37,32 @@ private:
 
     double gamma_ = 1.0;
     std::vector<Segment> segments_;  // empty = gamma curve
+};
+
+// F of every value a half float holds, computed once (61441 values, ~1 ms): colours read from
+// half files, the usual plate, then take F from the table instead of a log2 and an exp2 each,
+// with the same bits (an entry is apply() of that very value). Any other value goes to apply().
+class HalfCurveTable {
+public:
+    explicit HalfCurveTable(const FilmCurve& curve);
+    double apply(float x) const {
+        uint32_t bits;
+        std::memcpy(&bits, &x, sizeof bits);
+        const uint32_t exponent = (bits >> 23) & 0xFF;
+        // A normal half: float exponent 113..142 and the 13 low mantissa bits 0; or a zero.
+        if ((exponent - 113u <= 142u - 113u && (bits & 0x1FFFu) == 0) || (bits & 0x7FFFFFFFu) == 0)
+            return table_[indexOf(bits)];
+        return curve_.apply(x);
+    }
+
+private:
+    static size_t indexOf(uint32_t floatBits) {  // the half's own bit pattern
+        const uint32_t sign = floatBits >> 31, magnitude = floatBits & 0x7FFFFFFFu;
+        const uint32_t half = magnitude == 0 ? 0 : ((((magnitude >> 23) - 112u) << 10) | ((magnitude >> 13) & 0x3FFu));
+        return size_t(sign << 15 | half);
+    }
+    FilmCurve curve_;
+    std::vector<double> table_;  // by half bit pattern; only zeros and normals are filled
 };
 
 }  // namespace filmcomp::kernels

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -62,6 +63,37 @@ TEST(FilmCurveGamma, ZeroOneInfAndNanAreStdPows) {
     // Exact where the logarithm is: powers of two to whole powers.
     EXPECT_EQ(FilmCurve::gamma(2).apply(8.0), 64.0);
     EXPECT_EQ(FilmCurve::gamma(3).apply(-0.25), -1.0 / 64);
+}
+
+// The table must be apply() to the bit, on every float: the half values it holds and all the
+// others it passes on (half subnormals, values between halves, beyond half's range, Inf, NaN).
+TEST(HalfCurveTable, GivesApplysBitsForEveryFloat) {
+    const FilmCurve curves[] = {FilmCurve::gamma(2.2), FilmCurve::gamma(0.45),
+                                FilmCurve::points({{0, 0}, {0.18, 0.3}, {1, 1}, {4, 2}})};
+    for (const FilmCurve& curve : curves) {
+        SCOPED_TRACE(curve.describe());
+        const filmcomp::kernels::HalfCurveTable table(curve);
+        uint64_t checked = 0, mismatched = 0;
+        const auto check = [&](uint32_t bits) {
+            float x;
+            std::memcpy(&x, &bits, sizeof x);
+            const double a = table.apply(x), e = curve.apply(x);
+            ++checked;
+            if (std::memcmp(&a, &e, sizeof a) != 0 && !(std::isnan(a) && std::isnan(e))) ++mismatched;
+        };
+        // Every float a half can be (as a float's bits: the half's 13 bits shifted up, over all
+        // exponents) and its neighbours one float step either side, then a sample of all floats
+        // (a prime stride reaches every exponent and mantissa pattern).
+        for (uint32_t high = 0; high < (1u << 19); ++high) {
+            const uint32_t bits = high << 13;
+            check(bits);
+            check(bits + 1);
+            check(bits - 1);
+        }
+        for (uint64_t bits = 0; bits <= 0xFFFFFFFFull; bits += 9973) check(uint32_t(bits));
+        EXPECT_EQ(mismatched, 0u) << " of " << checked;
+        EXPECT_GT(checked, 1000000u);
+    }
 }
 
 }  // namespace

@@ -81,10 +81,7 @@ std::string whyUnreadable(const std::string& path) {
     }
     if (S_ISDIR(st.st_mode)) return "it is a directory, not an image file";
     if (!S_ISREG(st.st_mode)) return "it is " + kindOf(st.st_mode) + ", not a regular file";
-    // O_NONBLOCK in case a FIFO took the file's place since stat().
-    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-    if (fd < 0) return systemError(errno);
-    ::close(fd);
+    // Whether it opens is chooseReader's first step, which reports errno (permissions, descriptors).
     return "";
 }
 
@@ -217,7 +214,7 @@ ImageFile::ImageFile(std::string path, std::string what, SourceLocation where)
     config.attribute("oiio:UnassociatedAlpha", 1);
     // The format is not known before the file is open: every open is captured (it reads a header
     // only, so the lock is held briefly). The file is checked with the capture's descriptors
-    // taken, so that the trial open meets the limit OIIO will.
+    // taken, so that chooseReader's open meets the limit OIIO will.
     StderrCapture capture;
     if (const std::string why = whyUnreadable(path_); !why.empty()) fail(why);
     const ReaderChoice reader = chooseReader(path_);

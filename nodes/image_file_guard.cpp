@@ -21,7 +21,7 @@ constexpr unsigned kSgiRle = 1;
 // A descriptor closed on every way out.
 class ReadOnlyFile {
 public:
-    explicit ReadOnlyFile(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)) {}
+    explicit ReadOnlyFile(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY)) {}
     ~ReadOnlyFile() {
         if (fd_ >= 0) ::close(fd_);
     }

@@ -67,10 +67,10 @@ std::string kindOf(mode_t mode) {
     return "a special file";
 }
 
-// Why `path` cannot be opened as an image file, "" when it can. stat() comes first because
-// open() of a FIFO blocks until a writer comes, and a device never ends; the trial open() then
-// tells the real cause of what OIIO would report as "not an OpenEXR file" (no descriptor left,
-// no permission).
+// Why `path` is not a file to open as an image, "" when it is. stat() comes before any open()
+// because open() of a FIFO blocks until a writer comes, and a device never ends. The real cause
+// of a failing open (no descriptor left, no permission), which OIIO would report as "not an
+// OpenEXR file", is chooseReader's errno.
 std::string whyUnreadable(const std::string& path) {
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) {

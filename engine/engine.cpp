@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <climits>
 #include <ctime>
 #include <map>
 #include <cmath>
@@ -625,9 +626,28 @@ private:
 // A sink's write counts as `units` of its render's progress, in the parts it reports.
 class OutputContextImpl final : public OutputContext {
 public:
-    OutputContextImpl(const Engine::Impl& engine, int node, RenderProgress& progress, double units)
-        : engine_(engine), node_(node), progress_(progress), units_(units) {}
+    OutputContextImpl(Engine::Impl& engine, Engine::Impl::Request& request, int node, RenderProgress& progress,
+                      double units)
+        : engine_(engine), request_(request), node_(node), progress_(progress), units_(units),
+          gathered_(engine.infos[size_t(node)]->dataWindow.y0) {}
     const ImageInfo& info() const override { return *engine_.infos[size_t(node_)]; }
+    // Whole rows of tiles are gathered, each once, and kept until the rows asked for pass them.
+    ImageBuffer rows(int y0, int y1) const override {
+        const Box2i window = info().dataWindow;
+        ImageBuffer out(Box2i{window.x0, y0, window.x1, std::max(y0, y1)}, int(info().channels.size()));
+        if (y0 < asked_) throw std::logic_error("OutputContext::rows: rows asked for again, or out of order");
+        asked_ = std::max(y0, y1);
+        const int to = std::min(y1, window.y1);
+        if (to > gathered_) {
+            const int t = engine_.options.tileSize;
+            const int end = std::min(window.y1, (floorDiv(to - 1, t) + 1) * t);
+            held_.push_back(engine_.gather(request_, node_, Box2i{window.x0, gathered_, window.x1, end}));
+            gathered_ = end;
+        }
+        for (const ImageBuffer& band : held_) out.copyFrom(band);
+        while (!held_.empty() && held_.front().box().y1 <= y1) held_.erase(held_.begin());
+        return out;
+    }
     bool cancelled() const override { return engine_.cancelled(); }
     // Only the writing thread calls it (OIIO's callback runs on the thread that writes).
     void progress(double fraction) const override {
@@ -638,11 +658,15 @@ public:
     }
 
 private:
-    const Engine::Impl& engine_;
+    Engine::Impl& engine_;
+    Engine::Impl::Request& request_;
     int node_;
     RenderProgress& progress_;
     double units_;
     mutable double written_ = 0;
+    mutable int asked_ = INT_MIN;  // the end of the rows asked for last
+    mutable int gathered_;         // rows above this are gathered
+    mutable std::vector<ImageBuffer> held_;  // gathered bands some rows of which are still to come
 };
 
 }  // namespace
@@ -746,9 +770,9 @@ void Engine::renderOutputs(const std::vector<std::string>& outputs) {
         impl_->computeCheckpoints(r);
         for (size_t i = 0; i < sinks.size(); ++i) {
             const int n = sinks[i];
-            ImageBuffer image = impl_->gather(r, n, impl_->info(n).dataWindow);
             const Graph::Entry& en = impl_->entry(n);
-            const OutputContextImpl ctx(*impl_, n, progress, writeUnits[i]);
+            ImageBuffer image = en.node->streamsOutput() ? ImageBuffer() : impl_->gather(r, n, impl_->info(n).dataWindow);
+            const OutputContextImpl ctx(*impl_, r, n, progress, writeUnits[i]);
             const int64_t start = threadCpuNanos();
             attributed(en, [&] { en.node->writeOutput(std::move(image), impl_->plan(n), ctx); return 0; });
             impl_->counters[size_t(n)].nanos += threadCpuNanos() - start;

@@ -277,11 +277,13 @@ public:
     std::vector<std::string> filesWritten() const override { return {path_.string()}; }
 
     // TemporaryOutput's errors name the file; the engine adds the node and its scene position.
-    void writeOutput(ImageBuffer image, const Plan& plan, const OutputContext& ctx) const override {
+    // Band by band: the engine computes a band's rows, they are converted and encoded, then the
+    // next; so the render holds a band of the file, not a frame (and a float one at that).
+    bool streamsOutput() const override { return true; }
+    void writeOutput(ImageBuffer, const Plan& plan, const OutputContext& ctx) const override {
         const FilePlan& file = planAs<FilePlan>(plan);
-        const ImageBuffer pixels = filePixels(std::move(image), file);
         TemporaryOutput temporary(path_.string());
-        save(temporary, pixels, fileSpec(file, ctx.info()), ctx);
+        save(temporary, file, fileSpec(file, ctx.info()), ctx);
         temporary.commit();
     }
 
@@ -476,13 +478,14 @@ private:
 
     // The file's channels over the file's region, in the file's colour space, with alpha as the
     // format stores it.
-    ImageBuffer filePixels(ImageBuffer image, const FilePlan& plan) const {
+    // The file's pixels of `region` (rows of the file's region) from the image's rows there.
+    ImageBuffer filePixels(ImageBuffer image, const FilePlan& plan, const Box2i& region) const {
         const FileLayout& layout = plan.layout;
-        // The image itself when the file takes all its channels in order over its box: a 4K
-        // frame is not copied just to be written.
-        bool allChannels = int(layout.sources.size()) == image.channels() && layout.region == image.box();
+        // The image itself when the file takes all its channels in order over its box: a band
+        // is not copied just to be written.
+        bool allChannels = int(layout.sources.size()) == image.channels() && region == image.box();
         for (size_t c = 0; allChannels && c < layout.sources.size(); ++c) allChannels = layout.sources[c] == int(c);
-        ImageBuffer pixels = allChannels ? std::move(image) : selectPixels(image, layout.sources, layout.region);
+        ImageBuffer pixels = allChannels ? std::move(image) : selectPixels(image, layout.sources, region);
         ImageInfo described;
         described.channels = layout.names;
         const ColorChannels colour = ColorChannels::of(described);
@@ -574,40 +577,44 @@ private:
     // whose progress callback OIIO 2.4 calls once per 64 MB (once for a 4K half-float frame):
     // after each band the render learns how far the file is, and a render cancelled meanwhile
     // stops there; the temporary then goes, and the render ends Cancelled.
-    void save(const TemporaryOutput& temporary, const ImageBuffer& pixels, const OIIO::ImageSpec& spec,
+    void save(const TemporaryOutput& temporary, const FilePlan& plan, const OIIO::ImageSpec& spec,
               const OutputContext& ctx) const {
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path_.string());
         if (!out) fail(cannotWrite(OIIO::geterror()));
         const std::string& file = temporary.reopenPath();
-        if (!out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
         // A multiple of every EXR compression's block of rows (1, 16, 32, 256): no band ends
-        // inside a block. A 4K frame is then 9 steps of progress.
+        // inside a block. A 4K frame is then 9 bands.
         constexpr int kBandRows = 256;
-        auto write = [&](OIIO::TypeDesc type, const void* data) {
-            const size_t rowBytes = size_t(spec.width) * size_t(spec.nchannels) * type.size();
-            for (int y = 0; y < spec.height; y += kBandRows) {
-                if (ctx.cancelled()) return false;
-                const int end = std::min(spec.height, y + kBandRows);
-                const auto* band = static_cast<const char*>(data) + size_t(y) * rowBytes;
-                if (!out->write_scanlines(spec.y + y, spec.y + end, 0, type, band)) return false;
-                ctx.progress(double(end) / double(spec.height));
-            }
-            return true;
+        const Box2i& region = plan.layout.region;
+        auto write = [&](OIIO::TypeDesc type, const void* data, int y, int end) {
+            return out->write_scanlines(y, end, 0, type, data);
         };
-        bool written = false;
-        switch (bits_) {
-            case Bits::U8: written = write(OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels, 8).data()); break;
-            case Bits::U10:
-            case Bits::U12:
-            case Bits::U16:
-                written = write(OIIO::TypeDesc::UINT16, quantise<uint16_t>(pixels, codeBits(bits_)).data());
-                break;
-            case Bits::Half:
-            case Bits::Float:  // OIIO rounds float to half to nearest
-                written = write(OIIO::TypeDesc::FLOAT, pixels.data());
-                break;
+        bool written = true, opened = false;
+        for (int y = region.y0; written && y < region.y1; y += kBandRows) {
+            if (ctx.cancelled()) throw Cancelled();
+            const int end = std::min(region.y1, y + kBandRows);
+            const Box2i band{region.x0, y, region.x1, end};
+            const ImageBuffer pixels = filePixels(ctx.rows(y, end), plan, band);
+            // Opened once the first band is computed: an input that cannot be read (a broken
+            // file, a node's error) is reported as such, not as what an encoder makes of its
+            // header (OpenEXR runs out of memory on a window the reader would refuse).
+            if (!opened && !out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
+            opened = true;
+            switch (bits_) {
+                case Bits::U8: written = write(OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels, 8).data(), y, end); break;
+                case Bits::U10:
+                case Bits::U12:
+                case Bits::U16:
+                    written = write(OIIO::TypeDesc::UINT16, quantise<uint16_t>(pixels, codeBits(bits_)).data(), y, end);
+                    break;
+                case Bits::Half:
+                case Bits::Float:  // OIIO rounds float to half to nearest
+                    written = write(OIIO::TypeDesc::FLOAT, pixels.data(), y, end);
+                    break;
+            }
+            ctx.progress(double(end - region.y0) / double(region.height()));
         }
-        if (ctx.cancelled()) throw Cancelled();
+        if (!opened && !out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
         if (!written || !out->close()) fail(cannotWrite(aboutTarget(out->geterror(), file)));
     }
 

@@ -178,6 +178,11 @@ public:
     // writeOutput(), as often as the writer likes (a value not above the last is one comparison).
     // The write counts as complete once writeOutput() returns, whatever was reported.
     virtual void progress(double fraction) const = 0;
+    // For sinks that stream (Node::streamsOutput()): the image's rows [y0, y1) over its data
+    // window's columns, computed now (rows outside the data window are 0). Ask top to bottom:
+    // rows above those asked for last are gone, and asking for them is std::logic_error. So a
+    // sink holds a band, not a frame, and writes it while the engine computes no other.
+    virtual ImageBuffer rows(int y0, int y1) const = 0;
 };
 
 // What a node works out for one render before any of its tiles (a stain bank, a colour
@@ -243,6 +248,9 @@ public:
     // value: a sink may convert it in place instead of holding a second frame).
     virtual bool isOutput() const { return false; }
     virtual void writeOutput(ImageBuffer /*image*/, const Plan& /*plan*/, const OutputContext& /*ctx*/) const {}
+    // A sink that pulls its image band by band with OutputContext::rows() (Write): the engine
+    // then hands writeOutput() an empty image instead of assembling the whole data window.
+    virtual bool streamsOutput() const { return false; }
 
     [[noreturn]] void fail(const std::string& message) const { throw Error(message, where_, id_); }
 

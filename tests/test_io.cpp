@@ -182,6 +182,34 @@ TEST(Write, ExrFloatRoundTripIsExact) {
     EXPECT_EQ(out.pixels, plate.pixels);
 }
 
+// Write pulls its file in bands of 256 rows while the engine computes whole rows of tiles: with
+// tiles of 48 rows (bands and tile rows never line up) and a data window from y = -37, every
+// pixel must arrive once and exactly, and a file framed to a display window it only partly
+// covers must be the same whatever the tiling.
+TEST(Write, BandsOfRowsAcrossTileRowsKeepEveryPixel) {
+    TempDir dir;
+    const FileImage plate = platePixels(Box2i(-5, -37, 60, 650), 64, 600);
+    writeFile(dir.file("plate.exr"), plate);
+    auto render = [&](const std::string& target, int tileSize) {
+        GraphBuilder g;
+        g.add("plate", "Read", {{"file", dir.file("plate.exr")}});
+        g.add("out", "Write", {{"in", "plate"}, {"file", target}});
+        RenderOptions options;
+        options.tileSize = tileSize;
+        Engine(g.build(), options).renderOutputs();
+    };
+    render(dir.file("out.exr"), 48);
+    const FileImage out = readFile(dir.file("out.exr"));
+    EXPECT_EQ(Box2i(out.spec.x, out.spec.y, out.spec.x + out.spec.width, out.spec.y + out.spec.height),
+              Box2i(-5, -37, 60, 650));
+    EXPECT_EQ(out.pixels, plate.pixels);
+    render(dir.file("small.tif"), 48);
+    render(dir.file("whole.tif"), 1024);
+    EXPECT_EQ(readFile(dir.file("small.tif")).spec.height, 600);
+    EXPECT_EQ(readFile(dir.file("small.tif"), OIIO::TypeDesc::UINT16).pixels,
+              readFile(dir.file("whole.tif"), OIIO::TypeDesc::UINT16).pixels);
+}
+
 TEST(Write, ExrHalfRoundsEachValueToHalf) {
     TempDir dir;
     const FileImage plate = depthPlate();

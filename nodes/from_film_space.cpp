@@ -5,6 +5,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <vector>
 
 namespace filmcomp::nodes {
 
@@ -52,20 +53,33 @@ public:
         const int nin = int(role.size());
         const ImageBuffer src = ctx.input(0, ctx.tile());
         ImageBuffer& out = ctx.output();
-        for (size_t i = 0; i < out.pixelCount(); ++i) {
-            const float* s = src.data() + i * size_t(nin);
-            float* d = out.data() + i * size_t(nin - 1);
+        const size_t pixels = out.pixelCount();
+        std::vector<int> colours;  // the channels F^-1 applies to
+        for (int c = 0; c < nin; ++c)
+            if (role[size_t(c)] == 1) colours.push_back(c);
+        // Every colour's value / film.L of the tile first, then F^-1 of them all in one call (a
+        // gamma curve's is vectorised), then the pixels.
+        std::vector<double> curved(pixels * colours.size());
+        auto ratio = [&](const float* s, int c) {
             const double weight = s[lum];
             // Nothing but black (or no light at all) arrived: black, never 0/0. Below the smallest
             // normal float the ratio would be mostly rounding noise.
-            const bool lit = weight >= double(FLT_MIN);
+            return weight >= double(FLT_MIN) ? double(s[c]) / weight : 0.0;
+        };
+        for (size_t i = 0; i < pixels; ++i)
+            for (size_t k = 0; k < colours.size(); ++k)
+                curved[i * colours.size() + k] = ratio(src.data() + i * size_t(nin), colours[k]);
+        roles.curve.invertMany(curved.data(), curved.data(), curved.size());
+        for (size_t i = 0; i < pixels; ++i) {
+            const float* s = src.data() + i * size_t(nin);
+            float* d = out.data() + i * size_t(nin - 1);
+            const double* f = curved.data() + i * colours.size();
             int o = 0;
             for (int c = 0; c < nin; ++c) {
                 if (role[size_t(c)] < 0) continue;
                 double v = s[c];
                 if (role[size_t(c)] > 0) {
-                    const double ratio = lit ? v / weight : 0.0;
-                    v = role[size_t(c)] == 1 ? roles.curve.invert(ratio) : ratio;
+                    v = role[size_t(c)] == 1 ? *f++ : ratio(s, c);
                     if (!std::isfinite(v)) v = 0;
                 }
                 d[o++] = float(v);

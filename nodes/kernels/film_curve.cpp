@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -87,7 +89,106 @@ namespace {
 // and NaN come out as pow's.
 double signedPower(double x, double g) { return std::copysign(std::exp2(g * std::log2(std::fabs(x))), x); }
 
+// The vectorised body: no branch, no call. Flags (in `special`) the values it cannot take.
+__attribute__((target_clones("avx2", "default")))
+void signedPowersBody(const double* x, double* out, uint8_t* special, size_t n, double g) {
+    constexpr double kLog2e = 1.4426950408889634074;  // 1 / ln 2
+    constexpr double kLn2 = 0.69314718055994530942;
+    constexpr uint64_t kSqrt2Bits = 0x3FF6A09E667F3BCDull;  // sqrt 2
+    constexpr uint64_t k1000Bits = 0x408F400000000000ull;   // 1000.0
+    constexpr double kTwo52 = 4503599627370496.0;      // 2^52
+    constexpr double kRound = 6755399441055744.0;      // 2^52 + 2^51: adding it rounds to an integer
+    for (size_t i = 0; i < n; ++i) {
+        uint64_t bits;
+        std::memcpy(&bits, &x[i], sizeof bits);
+        const uint64_t magnitude = bits & 0x7FFFFFFFFFFFFFFFull;
+        const uint64_t biased = magnitude >> 52;
+        // |x| = m 2^e, m in [1, 2), then halved above sqrt 2 so that log(m) is small either way.
+        uint64_t mantissaBits = (magnitude & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull;
+        // Above sqrt 2 (compared as integers: positive doubles order as their bits), m is halved
+        // by taking 1 from its exponent field and e grows by 1: no branch, no int64 to double
+        // conversion (AVX2 has none), so the loop vectorises.
+        const uint64_t high = uint64_t(mantissaBits > kSqrt2Bits);
+        mantissaBits -= high << 52;
+        double m;
+        std::memcpy(&m, &mantissaBits, sizeof m);
+        // e as a double: 2^52 + (biased + high), minus 2^52 + 1023.
+        uint64_t exponentBits = (biased + high) | 0x4330000000000000ull;
+        double e;
+        std::memcpy(&e, &exponentBits, sizeof e);
+        e = e - (kTwo52 + 1023);
+        // ln m = 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.1716: the series to s^21 (< 1e-17).
+        const double s = (m - 1) / (m + 1), z = s * s;
+        double p = 1.0 / 21;
+        p = p * z + 1.0 / 19;
+        p = p * z + 1.0 / 17;
+        p = p * z + 1.0 / 15;
+        p = p * z + 1.0 / 13;
+        p = p * z + 1.0 / 11;
+        p = p * z + 1.0 / 9;
+        p = p * z + 1.0 / 7;
+        p = p * z + 1.0 / 5;
+        p = p * z + 1.0 / 3;
+        p = p * z + 1;
+        const double log2x = e + 2 * s * p * kLog2e;
+        const double t = g * log2x;
+        // 2^t = 2^k e^(f ln 2), k the integer nearest t, |f ln 2| <= 0.347: Taylor to degree 14.
+        const double shifted = t + kRound;
+        const double k = shifted - kRound;
+        const double r = (t - k) * kLn2;
+        double q = 1.0 / 87178291200.0;  // 1 / 14!
+        q = q * r + 1.0 / 6227020800.0;
+        q = q * r + 1.0 / 479001600.0;
+        q = q * r + 1.0 / 39916800.0;
+        q = q * r + 1.0 / 3628800.0;
+        q = q * r + 1.0 / 362880.0;
+        q = q * r + 1.0 / 40320.0;
+        q = q * r + 1.0 / 5040.0;
+        q = q * r + 1.0 / 720.0;
+        q = q * r + 1.0 / 120.0;
+        q = q * r + 1.0 / 24.0;
+        q = q * r + 1.0 / 6.0;
+        q = q * r + 0.5;
+        q = q * r + 1;
+        q = q * r + 1;
+        uint64_t kBits;
+        std::memcpy(&kBits, &shifted, sizeof kBits);
+        // k's two's complement is in the low bits of `shifted`; 2^k by its exponent field.
+        const uint64_t scaleBits = ((kBits + 1023) & 0x7FF) << 52;
+        double scale;
+        std::memcpy(&scale, &scaleBits, sizeof scale);
+        const double result = q * scale;
+        uint64_t resultBits;
+        std::memcpy(&resultBits, &result, sizeof resultBits);
+        resultBits |= bits & 0x8000000000000000ull;  // the sign of x
+        std::memcpy(&out[i], &resultBits, sizeof resultBits);
+        // Zero, subnormal, Inf, NaN (biased 0 or 0x7FF), or 2^k beyond the normal exponents.
+        uint64_t tBits;
+        std::memcpy(&tBits, &t, sizeof tBits);
+        const uint64_t outside = uint64_t(biased - 1 > 0x7FD) | uint64_t((tBits & 0x7FFFFFFFFFFFFFFFull) >= k1000Bits);
+        special[i] = uint8_t(outside);
+    }
+}
+
 }  // namespace
+
+void fastSignedPowers(const double* x, double* out, size_t n, double g) {
+    constexpr size_t kBlock = 256;
+    double in[kBlock];
+    uint8_t special[kBlock];
+    for (size_t at = 0; at < n; at += kBlock) {
+        const size_t count = std::min(kBlock, n - at);
+        std::copy_n(x + at, count, in);  // out may be x: the fix-ups below need the inputs
+        signedPowersBody(in, out + at, special, count, g);
+        for (size_t i = 0; i < count; ++i)
+            if (special[i]) out[at + i] = signedPower(in[i], g);
+    }
+}
+
+void FilmCurve::invertMany(const double* y, double* x, size_t n) const {
+    if (segments_.empty()) return fastSignedPowers(y, x, n, 1.0 / gamma_);
+    for (size_t i = 0; i < n; ++i) x[i] = invert(y[i]);
+}
 
 double FilmCurve::hermite(const Segment& s, double x) const {
     const double h = s.x1 - s.x0, t = (x - s.x0) / h;

@@ -26,6 +26,10 @@ public:
     // F^-1. On a points curve: Newton steps safeguarded by bisection inside the segment, to
     // relative 1e-12; nearly flat segments are ill-conditioned and lose accuracy accordingly.
     double invert(double y) const;
+    // invert() of n values at once, into x (may be y). A gamma curve takes a vectorised path
+    // (fastSignedPowers): within 1e-11 of pow like invert(), but its floats may differ from
+    // invert()'s in the last bit for a few values in a million. A points curve: invert() each.
+    void invertMany(const double* y, double* x, size_t n) const;
     std::string describe() const;  // "gamma 2.2" or "points x0 y0 x1 y1 ..."
 
 private:
@@ -38,6 +42,14 @@ private:
     double gamma_ = 1.0;
     std::vector<Segment> segments_;  // empty = gamma curve
 };
+
+// sign(x) |x|^g of n values (out may be x), the batch form of FilmCurve's gamma: log2 and exp2
+// as polynomials, branch-free so the loop vectorises (AVX2 where the CPU has it, chosen at run
+// time). Relative error under 1e-13 where |g log2 |x|| < 1000 and x is a normal double, the
+// error of the formula itself (a rounding of g log2 |x| moves the result by that many ulps);
+// every other x (0, subnormals, Inf, NaN, results beyond double) goes through libm, as the
+// scalar path computes it.
+void fastSignedPowers(const double* x, double* out, size_t n, double g);
 
 // F of every value a half float holds, computed once (61441 values, ~1 ms): colours read from
 // half files, the usual plate, then take F from the table instead of a log2 and an exp2 each,

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -94,6 +95,51 @@ TEST(HalfCurveTable, GivesApplysBitsForEveryFloat) {
         EXPECT_EQ(mismatched, 0u) << " of " << checked;
         EXPECT_GT(checked, 1000000u);
     }
+}
+
+// The batch path FromFilmSpace takes: as accurate as invert() against pow, the same special
+// values as invert() bit for bit (0, -0, subnormals, +-1, Inf, NaN, results beyond double), and
+// a points curve's batch is its invert() exactly.
+TEST(FilmCurveBatch, InvertManyMatchesInvertWithinItsBound) {
+    std::mt19937_64 random(17);
+    std::uniform_real_distribution<double> exponent(-150, 128);
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> y{0.0, -0.0, 1.0, -1.0, inf, -inf, std::numeric_limits<double>::quiet_NaN(),
+                          std::numeric_limits<double>::denorm_min(), -1e-310, 1e300, -1e-300, 0.5, 2.0};
+    for (int i = 0; i < 200000; ++i) y.push_back((i % 2 ? -1 : 1) * std::exp2(exponent(random)));
+    long long roundedDifferently = 0, values = 0;
+    for (double g : kGammas) {
+        const FilmCurve curve = FilmCurve::gamma(g);
+        std::vector<double> batch(y.size());
+        curve.invertMany(y.data(), batch.data(), y.size());
+        double worst = 0;
+        for (size_t i = 0; i < y.size(); ++i) {
+            const double one = curve.invert(y[i]);
+            const double exact = std::copysign(std::pow(std::fabs(y[i]), 1 / g), y[i]);
+            if (i < 9 || !std::isfinite(one) || one == 0 || std::fabs(std::log2(std::fabs(y[i])) / g) >= 1000) {
+                // The values the batch leaves to libm: invert()'s own bits.
+                EXPECT_TRUE(std::memcmp(&batch[i], &one, sizeof one) == 0 || (std::isnan(batch[i]) && std::isnan(one)))
+                    << y[i] << " with gamma " << g << ": " << batch[i] << " against " << one;
+                continue;
+            }
+            worst = std::max(worst, std::fabs(batch[i] - exact) / std::fabs(exact));
+            ++values;
+            if (float(batch[i]) != float(one)) ++roundedDifferently;
+        }
+        EXPECT_LT(worst, 1e-11) << "gamma " << g;
+    }
+    EXPECT_LT(double(roundedDifferently) / double(values), 1e-5) << roundedDifferently << " of " << values;
+    // In place, as FromFilmSpace calls it.
+    const FilmCurve gamma = FilmCurve::gamma(2.2);
+    std::vector<double> inPlace(y.begin(), y.begin() + 1000), apart(1000);
+    gamma.invertMany(inPlace.data(), apart.data(), 1000);
+    gamma.invertMany(inPlace.data(), inPlace.data(), 1000);
+    for (size_t i = 0; i < 1000; ++i)
+        EXPECT_TRUE(std::memcmp(&inPlace[i], &apart[i], sizeof apart[i]) == 0) << i;
+    const FilmCurve points = FilmCurve::points({{0, 0}, {0.18, 0.3}, {1, 1}, {4, 2}});
+    std::vector<double> pointsBatch(2000);
+    points.invertMany(y.data() + 13, pointsBatch.data(), 2000);
+    for (size_t i = 0; i < 2000; ++i) EXPECT_EQ(pointsBatch[i], points.invert(y[13 + i])) << y[13 + i];
 }
 
 }  // namespace

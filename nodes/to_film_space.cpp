@@ -8,6 +8,7 @@
 #include <cfloat>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace filmcomp::nodes {
 
@@ -80,25 +81,30 @@ public:
         // Inputs are sanitised here, at the door of film space, so every op downstream sees finite
         // values (Inf is then limited like any other highlight).
         NonFiniteSanitiser sanitiser;
-        for (size_t i = 0; i < out.pixelCount(); ++i) {
+        const size_t pixels = out.pixelCount();
+        // F of the tile's colours in one call: a half file's values from the table, the others
+        // through the curve's batch path (a gamma's is vectorised). Most of this node's time.
+        std::vector<double> colours(pixels * 3), curves(pixels * 3);
+        for (size_t i = 0; i < pixels; ++i)
+            for (int k = 0; k < 3; ++k)
+                colours[i * 3 + size_t(k)] = sanitiser.finite(src.data()[i * size_t(nin) + size_t(rgbIndex[k])]);
+        curveOnHalfs_.applyMany(colours.data(), curves.data(), colours.size());
+        for (size_t i = 0; i < pixels; ++i) {
             const float* s = src.data() + i * size_t(nin);
             float* d = out.data() + i * size_t(nin + 1);
             for (int c = 0; c < nin; ++c) d[c] = s[c];  // Z and other channels pass through
-            double colour[3], film[3];
-            for (int k = 0; k < 3; ++k) colour[k] = sanitiser.finite(s[rgbIndex[k]]);
+            double* colour = colours.data() + i * 3;
+            double* curved = curves.data() + i * 3;
             // The weight is never negative: a negative luminance (e.g. out-of-gamut ACEScg) would
             // make a pixel subtract light from its neighbours.
             double weight = std::max(0.0, weights_[0] * colour[0] + weights_[1] * colour[1] + weights_[2] * colour[2]);
             const double a = alpha >= 0 ? sanitiser.finite(s[alpha]) : 0.0;
-            // F once per value (a log2 and an exp2 for gamma curves, most of this node's time, but
-            // a table lookup for a half file's values); again only for the rare pixel
-            // limitBrightness darkens.
-            double curved[3];
-            for (int k = 0; k < 3; ++k) curved[k] = curveOnHalfs_.apply(float(colour[k]));
+            // F again only for the rare pixel limitBrightness darkens.
             if (!fitsFilmSpace(weight, curved)) {
                 limitBrightness(colour, weight);
                 for (int k = 0; k < 3; ++k) curved[k] = curve_.apply(colour[k]);
             }
+            double film[3];
             for (int k = 0; k < 3; ++k) film[k] = weight * curved[k];
             for (int k = 0; k < 3; ++k) d[rgbIndex[k]] = float(film[k]);
             if (alpha >= 0) d[alpha] = float(weight * a);

@@ -190,6 +190,11 @@ void FilmCurve::invertMany(const double* y, double* x, size_t n) const {
     for (size_t i = 0; i < n; ++i) x[i] = invert(y[i]);
 }
 
+void FilmCurve::applyMany(const double* x, double* y, size_t n) const {
+    if (segments_.empty()) return fastSignedPowers(x, y, n, gamma_);
+    for (size_t i = 0; i < n; ++i) y[i] = apply(x[i]);
+}
+
 double FilmCurve::hermite(const Segment& s, double x) const {
     const double h = s.x1 - s.x0, t = (x - s.x0) / h;
     const double t2 = t * t, t3 = t2 * t;
@@ -238,6 +243,31 @@ double FilmCurve::invert(double y) const {
         x = next;
     }
     return x;
+}
+
+void HalfCurveTable::applyMany(const double* x, double* y, size_t n) const {
+    constexpr size_t kBlock = 256;
+    double others[kBlock];
+    size_t at[kBlock];
+    size_t count = 0;
+    auto flush = [&] {
+        curve_.applyMany(others, others, count);
+        for (size_t k = 0; k < count; ++k) y[at[k]] = others[k];
+        count = 0;
+    };
+    for (size_t i = 0; i < n; ++i) {
+        const float v = float(x[i]);
+        uint32_t bits;
+        std::memcpy(&bits, &v, sizeof bits);
+        if (isHalf(bits)) {
+            y[i] = table_[indexOf(bits)];
+            continue;
+        }
+        others[count] = x[i];
+        at[count++] = i;
+        if (count == kBlock) flush();
+    }
+    flush();
 }
 
 HalfCurveTable::HalfCurveTable(const FilmCurve& curve) : curve_(curve), table_(size_t(1) << 16, 0.0) {

@@ -30,6 +30,8 @@ public:
     // (fastSignedPowers): within 1e-11 of pow like invert(), but its floats may differ from
     // invert()'s in the last bit for a few values in a million. A points curve: invert() each.
     void invertMany(const double* y, double* x, size_t n) const;
+    // apply() of n values at once, into y (may be x): the same paths as invertMany().
+    void applyMany(const double* x, double* y, size_t n) const;
     std::string describe() const;  // "gamma 2.2" or "points x0 y0 x1 y1 ..."
 
 private:
@@ -60,14 +62,18 @@ public:
     double apply(float x) const {
         uint32_t bits;
         std::memcpy(&bits, &x, sizeof bits);
-        const uint32_t exponent = (bits >> 23) & 0xFF;
-        // A normal half: float exponent 113..142 and the 13 low mantissa bits 0; or a zero.
-        if ((exponent - 113u <= 142u - 113u && (bits & 0x1FFFu) == 0) || (bits & 0x7FFFFFFFu) == 0)
-            return table_[indexOf(bits)];
-        return curve_.apply(x);
+        return isHalf(bits) ? table_[indexOf(bits)] : curve_.apply(x);
     }
+    // apply() of n float values (held as doubles) at once, into y (may be x): halves from the
+    // table, the others through FilmCurve::applyMany (a gamma's batch path).
+    void applyMany(const double* x, double* y, size_t n) const;
 
 private:
+    // A normal half (float exponent 113..142, the 13 low mantissa bits 0) or a zero.
+    static bool isHalf(uint32_t bits) {
+        const uint32_t exponent = (bits >> 23) & 0xFF;
+        return (exponent - 113u <= 142u - 113u && (bits & 0x1FFFu) == 0) || (bits & 0x7FFFFFFFu) == 0;
+    }
     static size_t indexOf(uint32_t floatBits) {  // the half's own bit pattern
         const uint32_t sign = floatBits >> 31, magnitude = floatBits & 0x7FFFFFFFu;
         const uint32_t half = magnitude == 0 ? 0 : ((((magnitude >> 23) - 112u) << 10) | ((magnitude >> 13) & 0x3FFu));

@@ -94,6 +94,29 @@ TEST(HalfCurveTable, GivesApplysBitsForEveryFloat) {
         for (uint64_t bits = 0; bits <= 0xFFFFFFFFull; bits += 9973) check(uint32_t(bits));
         EXPECT_EQ(mismatched, 0u) << " of " << checked;
         EXPECT_GT(checked, 1000000u);
+        // The batch form: a half's entry to the bit, any other value as the curve's batch.
+        // Even entries: normal halves (float exponents 113..142, 13 low bits 0); odd: a float step
+        // above each, which no half is.
+        std::vector<double> values;
+        for (uint32_t sign = 0; sign < 2; ++sign)
+            for (uint32_t exponent = 113; exponent <= 142; ++exponent)
+                for (uint32_t mantissa = 0; mantissa < 1024; mantissa += 3) {
+                    const uint32_t half = sign << 31 | exponent << 23 | mantissa << 13;
+                    const uint32_t bits[2] = {half, half + 1};
+                    for (const uint32_t b : bits) {
+                        float x;
+                        std::memcpy(&x, &b, sizeof x);
+                        values.push_back(x);
+                    }
+                }
+        std::vector<double> batch(values.size()), others(values.size());
+        table.applyMany(values.data(), batch.data(), values.size());
+        curve.applyMany(values.data(), others.data(), values.size());
+        for (size_t i = 0; i < values.size(); ++i) {
+            const double expected = i % 2 == 0 ? table.apply(float(values[i])) : others[i];
+            EXPECT_TRUE(std::memcmp(&batch[i], &expected, sizeof expected) == 0 || (std::isnan(batch[i]) && std::isnan(expected)))
+                << values[i];
+        }
     }
 }
 

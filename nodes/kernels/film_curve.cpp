@@ -211,6 +211,7 @@ double FilmCurve::hermiteSlope(const Segment& s, double x) const {
 
 double FilmCurve::apply(double x) const {
     if (segments_.empty()) return signedPower(x, gamma_);
+    if (std::isnan(x)) return x;  // no segment holds it (upper_bound would give the end)
     const Segment& first = segments_.front();
     const Segment& last = segments_.back();
     if (x <= first.x0) return first.y0 + (x - first.x0) * first.m0;
@@ -222,6 +223,7 @@ double FilmCurve::apply(double x) const {
 
 double FilmCurve::invert(double y) const {
     if (segments_.empty()) return signedPower(y, 1.0 / gamma_);
+    if (std::isnan(y)) return y;
     const Segment& first = segments_.front();
     const Segment& last = segments_.back();
     // End slopes are positive by construction except a degenerate flat end, which has no inverse

@@ -160,6 +160,9 @@ TEST(FilmCurveBatch, InvertManyMatchesInvertWithinItsBound) {
     for (size_t i = 0; i < 1000; ++i)
         EXPECT_TRUE(std::memcmp(&inPlace[i], &apart[i], sizeof apart[i]) == 0) << i;
     const FilmCurve points = FilmCurve::points({{0, 0}, {0.18, 0.3}, {1, 1}, {4, 2}});
+    // NaN is in no segment: NaN out, not a read past the last one (ASan found it).
+    EXPECT_TRUE(std::isnan(points.apply(std::numeric_limits<double>::quiet_NaN())));
+    EXPECT_TRUE(std::isnan(points.invert(std::numeric_limits<double>::quiet_NaN())));
     std::vector<double> pointsBatch(2000);
     points.invertMany(y.data() + 13, pointsBatch.data(), 2000);
     for (size_t i = 0; i < 2000; ++i) EXPECT_EQ(pointsBatch[i], points.invert(y[13 + i])) << y[13 + i];

@@ -89,6 +89,23 @@ namespace {
 // and NaN come out as pow's.
 double signedPower(double x, double g) { return std::copysign(std::exp2(g * std::log2(std::fabs(x))), x); }
 
+// c[0] x^(N-1) + ... + c[N-1], by Horner's rule (a loop of fixed length: unrolled, so the caller
+// still vectorises).
+template <size_t N>
+inline double horner(const double (&c)[N], double x) {
+    double p = c[0];
+    for (size_t i = 1; i < N; ++i) p = p * x + c[i];
+    return p;
+}
+
+// atanh(s) / s = sum of z^k / (2k + 1), z = s^2, to z^10; e^r = sum of r^k / k!, to r^14.
+constexpr double kAtanhSeries[] = {1.0 / 21, 1.0 / 19, 1.0 / 17, 1.0 / 15, 1.0 / 13, 1.0 / 11,
+                                   1.0 / 9,  1.0 / 7,  1.0 / 5,  1.0 / 3,  1.0};
+constexpr double kExpSeries[] = {1.0 / 87178291200.0, 1.0 / 6227020800.0, 1.0 / 479001600.0, 1.0 / 39916800.0,
+                                 1.0 / 3628800.0,     1.0 / 362880.0,     1.0 / 40320.0,     1.0 / 5040.0,
+                                 1.0 / 720.0,         1.0 / 120.0,        1.0 / 24.0,        1.0 / 6.0,
+                                 0.5,                 1.0,                1.0};
+
 // The vectorised body: no branch, no call. Flags (in `special`) the values it cannot take.
 __attribute__((target_clones("avx2", "default")))
 void signedPowersBody(const double* x, double* out, uint8_t* special, size_t n, double g) {
@@ -119,38 +136,14 @@ void signedPowersBody(const double* x, double* out, uint8_t* special, size_t n, 
         e = e - (kTwo52 + 1023);
         // ln m = 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.1716: the series to s^21 (< 1e-17).
         const double s = (m - 1) / (m + 1), z = s * s;
-        double p = 1.0 / 21;
-        p = p * z + 1.0 / 19;
-        p = p * z + 1.0 / 17;
-        p = p * z + 1.0 / 15;
-        p = p * z + 1.0 / 13;
-        p = p * z + 1.0 / 11;
-        p = p * z + 1.0 / 9;
-        p = p * z + 1.0 / 7;
-        p = p * z + 1.0 / 5;
-        p = p * z + 1.0 / 3;
-        p = p * z + 1;
+        const double p = horner(kAtanhSeries, z);
         const double log2x = e + 2 * s * p * kLog2e;
         const double t = g * log2x;
         // 2^t = 2^k e^(f ln 2), k the integer nearest t, |f ln 2| <= 0.347: Taylor to degree 14.
         const double shifted = t + kRound;
         const double k = shifted - kRound;
         const double r = (t - k) * kLn2;
-        double q = 1.0 / 87178291200.0;  // 1 / 14!
-        q = q * r + 1.0 / 6227020800.0;
-        q = q * r + 1.0 / 479001600.0;
-        q = q * r + 1.0 / 39916800.0;
-        q = q * r + 1.0 / 3628800.0;
-        q = q * r + 1.0 / 362880.0;
-        q = q * r + 1.0 / 40320.0;
-        q = q * r + 1.0 / 5040.0;
-        q = q * r + 1.0 / 720.0;
-        q = q * r + 1.0 / 120.0;
-        q = q * r + 1.0 / 24.0;
-        q = q * r + 1.0 / 6.0;
-        q = q * r + 0.5;
-        q = q * r + 1;
-        q = q * r + 1;
+        const double q = horner(kExpSeries, r);
         uint64_t kBits;
         std::memcpy(&kBits, &shifted, sizeof kBits);
         // k's two's complement is in the low bits of `shifted`; 2^k by its exponent field.

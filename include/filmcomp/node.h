@@ -244,8 +244,9 @@ public:
     virtual std::vector<std::string> filesRead() const { return {}; }
     virtual std::vector<std::string> filesWritten() const { return {}; }
 
-    // Sinks (Write): the engine assembles the input's whole data window and hands it over (by
-    // value: a sink may convert it in place instead of holding a second frame).
+    // Sinks: unless the sink streams (below, as Write does), the engine assembles the input's
+    // whole data window and hands it over (by value: a sink may convert it in place instead of
+    // holding a second frame).
     virtual bool isOutput() const { return false; }
     virtual void writeOutput(ImageBuffer /*image*/, const Plan& /*plan*/, const OutputContext& /*ctx*/) const {}
     // A sink that pulls its image band by band with OutputContext::rows() (Write): the engine

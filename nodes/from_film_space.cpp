@@ -32,6 +32,7 @@ public:
         kernels::FilmCurve curve = kernels::FilmCurve::gamma(1.0);
         int luminance = -1;
         std::vector<int> role;  // per input channel: -1 dropped (film.L), 0 passed through, 1 colour (F^-1), 2 alpha
+        std::vector<int> colours;  // the channels of role 1, which F^-1 applies to
     };
 
     PlanPtr prepare(PrepareContext& ctx) const override {
@@ -43,6 +44,8 @@ public:
         for (const std::string& name : filmWeightedChannels(in))
             plan->role[size_t(in.channelIndex(name))] = name == "A" ? 2 : 1;
         plan->role[size_t(plan->luminance)] = -1;
+        for (size_t c = 0; c < plan->role.size(); ++c)
+            if (plan->role[c] == 1) plan->colours.push_back(int(c));
         return plan;
     }
 
@@ -54,9 +57,7 @@ public:
         const ImageBuffer src = ctx.input(0, ctx.tile());
         ImageBuffer& out = ctx.output();
         const size_t pixels = out.pixelCount();
-        std::vector<int> colours;  // the channels F^-1 applies to
-        for (int c = 0; c < nin; ++c)
-            if (role[size_t(c)] == 1) colours.push_back(c);
+        const std::vector<int>& colours = roles.colours;
         // Every colour's value / film.L of the tile first, then F^-1 of them all in one call (a
         // gamma curve's is vectorised), then the pixels.
         std::vector<double> curved(pixels * colours.size());

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <ctime>
 #include <filesystem>
+#include <future>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -577,6 +578,11 @@ private:
     // whose progress callback OIIO 2.4 calls once per 64 MB (once for a 4K half-float frame):
     // after each band the render learns how far the file is, and a render cancelled meanwhile
     // stops there; the temporary then goes, and the render ends Cancelled.
+    //
+    // A band is encoded on a thread of its own while the engine computes the next one. Taking
+    // turns, each left the other's cores idle: OpenEXR compresses a band's blocks on its own
+    // threads and the engine's workers waited meanwhile, then the reverse. The bytes are the same:
+    // bands are still encoded one after the other, in order, by one ImageOutput.
     void save(const TemporaryOutput& temporary, const FilePlan& plan, const OIIO::ImageSpec& spec,
               const OutputContext& ctx) const {
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path_.string());
@@ -586,36 +592,50 @@ private:
         // inside a block. A 4K frame is then 9 bands.
         constexpr int kBandRows = 256;
         const Box2i& region = plan.layout.region;
-        auto write = [&](OIIO::TypeDesc type, const void* data, int y, int end) {
-            return out->write_scanlines(y, end, 0, type, data);
+        // The band being encoded; declared after `out`, so an exception waits for it before
+        // `out` goes. Its result is OIIO's error ("" when written), which OIIO keeps per thread.
+        std::future<std::string> encoding;
+        int encodedTo = region.y0;  // the end of the band `encoding` writes
+        auto finishEncoding = [&] {
+            if (!encoding.valid()) return;
+            const std::string error = encoding.get();
+            if (!error.empty()) fail(cannotWrite(aboutTarget(error, file)));
+            ctx.progress(double(encodedTo - region.y0) / double(region.height()));
         };
-        bool written = true, opened = false;
-        for (int y = region.y0; written && y < region.y1; y += kBandRows) {
+        for (int y = region.y0; y < region.y1; y += kBandRows) {
             if (ctx.cancelled()) throw Cancelled();
             const int end = std::min(region.y1, y + kBandRows);
             const Box2i band{region.x0, y, region.x1, end};
-            const ImageBuffer pixels = filePixels(ctx.rows(y, end), plan, band);
+            ImageBuffer pixels = filePixels(ctx.rows(y, end), plan, band);
+            finishEncoding();
             // Opened once the first band is computed: an input that cannot be read (a broken
             // file, a node's error) is reported as such, not as what an encoder makes of its
             // header (OpenEXR runs out of memory on a window the reader would refuse).
-            if (!opened && !out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
-            opened = true;
-            switch (bits_) {
-                case Bits::U8: written = write(OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels, 8).data(), y, end); break;
-                case Bits::U10:
-                case Bits::U12:
-                case Bits::U16:
-                    written = write(OIIO::TypeDesc::UINT16, quantise<uint16_t>(pixels, codeBits(bits_)).data(), y, end);
-                    break;
-                case Bits::Half:
-                case Bits::Float:  // OIIO rounds float to half to nearest
-                    written = write(OIIO::TypeDesc::FLOAT, pixels.data(), y, end);
-                    break;
-            }
-            ctx.progress(double(end - region.y0) / double(region.height()));
+            if (y == region.y0 && !out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
+            encoding = std::async(std::launch::async, [this, &out, pixels = std::move(pixels), y, end] {
+                return encode(*out, pixels, y, end) ? std::string() : out->geterror();
+            });
+            encodedTo = end;
         }
-        if (!opened && !out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
-        if (!written || !out->close()) fail(cannotWrite(aboutTarget(out->geterror(), file)));
+        finishEncoding();
+        if (region.empty() && !out->open(file, spec)) fail(cannotWrite(aboutTarget(out->geterror(), file)));
+        if (!out->close()) fail(cannotWrite(aboutTarget(out->geterror(), file)));
+    }
+
+    // Rows [y, end) of the file, converted to the file's bits.
+    bool encode(OIIO::ImageOutput& out, const ImageBuffer& pixels, int y, int end) const {
+        switch (bits_) {
+            case Bits::U8: return out.write_scanlines(y, end, 0, OIIO::TypeDesc::UINT8, quantise<uint8_t>(pixels, 8).data());
+            case Bits::U10:
+            case Bits::U12:
+            case Bits::U16:
+                return out.write_scanlines(y, end, 0, OIIO::TypeDesc::UINT16,
+                                           quantise<uint16_t>(pixels, codeBits(bits_)).data());
+            case Bits::Half:
+            case Bits::Float:  // OIIO rounds float to half to nearest
+                return out.write_scanlines(y, end, 0, OIIO::TypeDesc::FLOAT, pixels.data());
+        }
+        return false;
     }
 
     // OIIO's messages name the file it opened; the user knows the target.

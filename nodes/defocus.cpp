@@ -557,15 +557,13 @@ public:
             field.layers = p.layers;
             field.layer.assign(field.perPixel.size(), 0);
         }
-        const std::vector<uint32_t> from = depthSources(ctx, p, src, depth, region);
-        const auto depthAt = [&](size_t i) {
-            const size_t j = from.empty() ? i : from[i];
-            const int w = region.width();
-            return depth.pixel(region.x0 + int(j % size_t(w)), region.y0 + int(j / size_t(w)))[p.depthIndex];
-        };
+        const DepthChoice chosen = depthSources(ctx, p, src, depth, region);
         for (size_t i = 0; i < field.perPixel.size(); ++i) {
-            const float z = depthAt(i);
-            assign(i, signedDiameter(p, z));
+            const size_t j = chosen.from.empty() ? i : chosen.from[i];
+            const int w = region.width();
+            const float z = depth.pixel(region.x0 + int(j % size_t(w)), region.y0 + int(j / size_t(w)))[p.depthIndex];
+            // The rule already knows every pixel's diameter: the same number signedDiameter gives.
+            assign(i, chosen.diameter.empty() ? signedDiameter(p, z) : chosen.diameter[j]);
             if (p.layers > 1) field.layer[i] = uint8_t(layerOf(p, z));
         }
         if (p.moving) sweep(ctx, p, field);
@@ -663,14 +661,21 @@ private:
             }
     }
 
-    // Where each source of `region` takes its depth from (an index into the region; empty: its
-    // own), by the depth_edges rule.
-    std::vector<uint32_t> depthSources(const TileContext& ctx, const DefocusPlan& p, const ImageBuffer& src,
-                                       const ImageBuffer& depth, const Box2i& region) const {
+    // Where each source of `region` takes its depth from (an index into the region), by the
+    // depth_edges rule, and the signed diameter of every pixel's own depth. Both empty without
+    // a rule: every source keeps its depth.
+    struct DepthChoice {
+        std::vector<uint32_t> from;
+        std::vector<double> diameter;
+    };
+    DepthChoice depthSources(const TileContext& ctx, const DefocusPlan& p, const ImageBuffer& src,
+                             const ImageBuffer& depth, const Box2i& region) const {
         if (depthEdges_ == kernels::DepthEdges::None) return {};
         kernels::EdgePixels px;
         px.width = region.width();
         px.height = region.height();
+        px.nearness.reserve(size_t(region.area()));
+        px.diameter.reserve(size_t(region.area()));
         for (int y = region.y0; y < region.y1; ++y)
             for (int x = region.x0; x < region.x1; ++x) {
                 const float value = depth.pixel(x, y)[p.depthIndex];
@@ -689,7 +694,7 @@ private:
             px.colour = [&](size_t i, float* c) {
                 for (int k : p.scattered) *c++ = at(i)[k];
             };
-            return kernels::depthSources(depthEdges_, px);
+            return {kernels::depthSources(depthEdges_, px), std::move(px.diameter)};
         }
         // Film space holds L * F(I) (ToFilmSpace): an edge mixes the plate's I linearly, not these.
         const kernels::FilmCurve curve = kernels::FilmCurve::parse(in.metadata.at(kFilmCurveKey));
@@ -704,7 +709,7 @@ private:
                 *c++ = std::isfinite(f) ? float(curve.invert(f)) : NAN;  // L = 0: no colour
             }
         };
-        return kernels::depthSources(depthEdges_, px);
+        return {kernels::depthSources(depthEdges_, px), std::move(px.diameter)};
     }
 
     // A source on a cell's border may take the depth of a neighbour in the next cell: that cell

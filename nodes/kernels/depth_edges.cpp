@@ -60,19 +60,25 @@ std::vector<uint32_t> depthSources(DepthEdges rule, const EdgePixels& px) {
         for (int x = 0; x < px.width; ++x) {
             const size_t self = size_t(y) * size_t(px.width) + size_t(x);
             if (std::isnan(px.nearness[self])) continue;
+            const int top = std::max(y - 1, 0), bottom = std::min(y + 1, px.height - 1);
+            const int left = std::max(x - 1, 0), right = std::min(x + 1, px.width - 1);
+            // The first nearest and farthest in scan order: the choice must not depend on the box.
+            // (NaN compares false: such a neighbour is never chosen.) Hot: once per pixel per
+            // tile, and nearly every pixel is no edge, so the neighbours are listed only at one.
+            size_t nearest = self, farthest = self;
+            for (int ny = top; ny <= bottom; ++ny)
+                for (int nx = left; nx <= right; ++nx) {
+                    const size_t n = size_t(ny) * size_t(px.width) + size_t(nx);
+                    if (px.nearness[n] > px.nearness[nearest]) nearest = n;
+                    if (px.nearness[n] < px.nearness[farthest]) farthest = n;
+                }
+            if (!(std::fabs(px.diameter[nearest] - px.diameter[farthest]) > kEdgeDiameterStep)) continue;
             around.clear();
-            for (int ny = std::max(y - 1, 0); ny <= std::min(y + 1, px.height - 1); ++ny)
-                for (int nx = std::max(x - 1, 0); nx <= std::min(x + 1, px.width - 1); ++nx) {
+            for (int ny = top; ny <= bottom; ++ny)
+                for (int nx = left; nx <= right; ++nx) {
                     const size_t n = size_t(ny) * size_t(px.width) + size_t(nx);
                     if (!std::isnan(px.nearness[n])) around.push_back(n);
                 }
-            // The first nearest and farthest in scan order: the choice must not depend on the box.
-            size_t nearest = self, farthest = self;
-            for (size_t n : around) {
-                if (px.nearness[n] > px.nearness[nearest]) nearest = n;
-                if (px.nearness[n] < px.nearness[farthest]) farthest = n;
-            }
-            if (!(std::fabs(px.diameter[nearest] - px.diameter[farthest]) > kEdgeDiameterStep)) continue;
             // A near surface blurrier than the far one covers its edge with its own blur: there
             // its depth is dilated, as by hand in Nuke, so its blur starts at the silhouette.
             if (rule == DepthEdges::Nearest || std::fabs(px.diameter[nearest]) > std::fabs(px.diameter[farthest])) {

@@ -203,6 +203,7 @@ struct Engine::Impl {
     std::vector<uint64_t> keys;
     std::unique_ptr<PlanSlot[]> plans;
     std::vector<std::vector<std::string>> notes;  // from prepare()
+    std::vector<int> tileEdges;                    // per node, see settleTileEdges()
     std::atomic<long long> unreleasedUses{0};
 
     Impl(std::shared_ptr<const Graph> g, RenderOptions o)
@@ -230,6 +231,7 @@ struct Engine::Impl {
     void atFrame(std::optional<int> frame) {
         if (frame) graph = graph->atFrame(*frame);
         options.settings.frame = frame;
+        settleTileEdges();
         // Descriptions asked for outside a render (info(), validate) were of the other frame.
         for (auto& described : infos) described.reset();
         if (!isAnimated(camera)) return;
@@ -301,8 +303,25 @@ struct Engine::Impl {
         return order;
     }
 
+    // Node n's tile edge (tileEdges, settled per frame).
+    int tileEdge(int n) const { return tileEdges[size_t(n)]; }
+
+    // What a node asks for (Node::tileSize), and at least its inputs' largest: downstream of a
+    // node with big tiles every tile then reads one of its tiles, where smaller consumers would
+    // wait for the one thread computing the tile they share.
+    void settleTileEdges() {
+        tileEdges.assign(graph->size(), options.tileSize);
+        for (int n : graph->topologicalOrder()) {
+            const int asked = entry(n).node->tileSize(options.tileSize);
+            int edge = asked > 0 ? asked : options.tileSize;
+            for (int src : entry(n).inputs)
+                if (src >= 0) edge = std::max(edge, tileEdges[size_t(src)]);
+            tileEdges[size_t(n)] = edge;
+        }
+    }
+
     Box2i tileBox(int n, int tx, int ty) const {
-        const int t = options.tileSize;
+        const int t = tileEdge(n);
         return intersect(Box2i{tx * t, ty * t, (tx + 1) * t, (ty + 1) * t}, infos[size_t(n)]->dataWindow);
     }
 
@@ -310,7 +329,7 @@ struct Engine::Impl {
     void forEachTile(int n, const Box2i& region, Fn fn) const {
         const Box2i clip = intersect(region, infos[size_t(n)]->dataWindow);
         if (clip.empty()) return;
-        const int t = options.tileSize;
+        const int t = tileEdge(n);
         for (int ty = floorDiv(clip.y0, t); ty * t < clip.y1; ++ty)
             for (int tx = floorDiv(clip.x0, t); tx * t < clip.x1; ++tx) fn(tx, ty);
     }
@@ -351,8 +370,14 @@ struct Engine::Impl {
                 return slot < 0 ? -1 : InputSlots(en).checked(size_t(slot));
             });
             if (same >= 0) {
-                stack.push_back({same, item.tx, item.ty});
-                pin.inputs.push_back(key(same, item.tx, item.ty));
+                // On the same grid that is one tile; else the input tiles under this one
+                // (TileContextImpl::forwardInput copies them).
+                const auto pull = [&](int tx, int ty) {
+                    stack.push_back({same, tx, ty});
+                    pin.inputs.push_back(key(same, tx, ty));
+                };
+                if (tileEdge(same) == tileEdge(item.node)) pull(item.tx, item.ty);
+                else forEachTile(same, box, pull);
                 continue;
             }
             // A tile computes holding each input tile once, however many of its slots read it
@@ -580,8 +605,12 @@ public:
         const ImageInfo& out = outputInfo();
         if (in.channels != out.channels || in.dataWindow != out.dataWindow)
             throw Error("internal: forwardInput needs the same channels and data window as the input");
+        const int src = checked(slot);
+        passedThrough_ = true;
+        // An input cut on another grid (Node::tileSize) has no tile of this box to hand on.
+        if (engine_.tileEdge(src) != engine_.tileEdge(node_)) return output().copyFrom(input(slot, tile_));
         const int64_t start = threadCpuNanos();
-        forwarded_ = hold(checked(slot), {tx_, ty_});
+        forwarded_ = hold(src, {tx_, ty_});
         waitedNanos_ += threadCpuNanos() - start;
     }
 
@@ -595,6 +624,7 @@ public:
         return std::make_shared<const ImageBuffer>(std::move(output()));
     }
     bool wasForwarded() const { return forwarded_ != nullptr; }
+    bool passedThrough() const { return passedThrough_; }  // forwarded, or copied from another grid
     int64_t waitedNanos() const { return waitedNanos_; }
 
 private:
@@ -618,6 +648,7 @@ private:
     Box2i tile_;
     std::optional<ImageBuffer> output_;
     TilePtr forwarded_;
+    bool passedThrough_ = false;
     std::mutex mutex_;
     std::unordered_map<TileKey, TilePtr, TileKeyHash> held_;
     std::atomic<int64_t> waitedNanos_{0};
@@ -639,7 +670,7 @@ public:
         asked_ = std::max(y0, y1);
         const int to = std::min(y1, window.y1);
         if (to > gathered_) {
-            const int t = engine_.options.tileSize;
+            const int t = engine_.tileEdge(node_);
             const int end = std::min(window.y1, (floorDiv(to - 1, t) + 1) * t);
             held_.push_back(engine_.gather(request_, node_, Box2i{window.x0, gathered_, window.x1, end}));
             gathered_ = end;
@@ -698,7 +729,7 @@ TilePtr Engine::Impl::compute(Request& r, int n, int tx, int ty, CacheEntry& slo
     NodeCounters& c = counters[size_t(n)];
     c.nanos += threadCpuNanos() - start - ctx.waitedNanos();
     c.tiles += 1;
-    if (ctx.wasForwarded()) c.skipped += 1;
+    if (ctx.passedThrough()) c.skipped += 1;
     TilePtr tile = ctx.result();
     cache.added(slot, ctx.wasForwarded() ? 0 : tile->bytes());
     return tile;

@@ -336,12 +336,31 @@ public:
         if (quality() == "preview") coarseFrom_ = {8, 24};
         if (p.has("max_size")) maxSize_ = p.number("max_size");
         if (p.has("size")) size_ = p.number("size");
+        mappingLargest_ = mapping_.largestCurveDiameter();
         const bool mapsDepth = mapping_.mapsDepth();
         if (p.has("size") && (mapsDepth || p.has("depth")))
             p.fail("size", "size is the constant diameter used without depth; with depth give curve or camera");
         if (p.has("depth") && !mapsDepth) p.fail("depth", "needs curve or camera to turn depth into a diameter");
         if (!p.has("size") && !mapsDepth) fail("needs size (constant blur) or curve/camera (depth-driven blur)");
         readMotion(p);
+    }
+
+    // Tiles at least twice as wide as the largest stain the parameters ask for (up to 512 px).
+    // The scatter handles each source once per tile its stain reaches and cuts the stain's rows
+    // at tile columns: with 128-px tiles a 128-px stain is handled in about four tiles. At 4K
+    // with stains up to 128 px, 256-px tiles take 28% less Defocus time; with stains up to 64 or
+    // 16 px they take 13% and 35% more, so those keep the render's (docs/benchmarks.md).
+    int tileSize(int renderTileSize) const override {
+        constexpr int kLargestTile = 512;
+        const std::optional<double> largest = maxSize_ ? maxSize_
+                                              : mappingLargest_ ? mappingLargest_
+                                              : mapping_.mapsDepth() ? std::nullopt
+                                                                     : std::optional<double>(size_);
+        if (!largest) return renderTileSize;
+        const double widest = *largest * (1 + std::fabs(chromaticAberration_));
+        int edge = renderTileSize;
+        while (edge < 2 * widest && 2 * edge <= kLargestTile) edge *= 2;
+        return edge;
     }
 
     std::vector<std::string> inputSlots() const override { return {"in", "depth", "vectors"}; }
@@ -818,6 +837,7 @@ private:
     int levels_;
     double size_ = 0;
     std::optional<double> maxSize_;
+    std::optional<double> mappingLargest_;  // the curve's largest diameter; none with a camera
     int occlusionLayers_;  // 1 = no occlusion (the paper)
     double catsEye_ = 0;   // optical vignetting, 0 = none
     kernels::StainProfile profile_;  // the stains' brightness profile, flat = none

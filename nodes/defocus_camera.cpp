@@ -103,6 +103,13 @@ double DepthCurve::diameter(double depth) const {
     return d0 + (d1 - d0) * (depth - z0) / (z1 - z0);
 }
 
+std::optional<double> DepthMapping::largestCurveDiameter() const {
+    if (!curve_) return std::nullopt;
+    double largest = 0;
+    for (const auto& point : curve_->points) largest = std::max(largest, std::fabs(point.second));
+    return largest;
+}
+
 double DepthCurve::focalPlane() const {
     return std::min_element(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.second < b.second; })
         ->first;

@@ -97,6 +97,9 @@ public:
     // This render's mapping; reads settings.camera and the depth under the focus point.
     DepthToDiameter resolve(PrepareContext& ctx, const DepthSource& depth) const;
     const std::string& depthUnits() const { return depthUnits_; }
+    // The largest diameter an artist curve gives (it is constant beyond its ends); none with a
+    // camera, whose diameters depend on the depths.
+    std::optional<double> largestCurveDiameter() const;
 
     // Defocus's parameters read here, for its NodeType.
     static std::vector<ParamSpec> paramSpecs();

@@ -295,6 +295,40 @@ TEST(Defocus, TilesReachedOnlyByOnePixelStainsArePassedThrough) {
             for (int c = 0; c < 5; ++c) ASSERT_EQ(out.pixel(x, y)[c], film.pixel(x, y)[c]);
 }
 
+// Stains up to 40 px ask for tiles of at least 80 px (Node::tileSize): 128 here, whatever the
+// render's; the node after Defocus takes them too, the node before keeps the render's. The
+// in-focus tile is passed through from an input cut on the other grid, and the pixels are
+// those of any other tiling.
+TEST(Defocus, BigStainsTakeBigTilesAndGiveTheSameBits) {
+    TempDir dir;
+    const std::string plate = dir.file("wide.exr");
+    // Left half in focus (depth 1 -> diameter 0), right half far (diameter 40, reach 20).
+    writeExr(plate, 512, 64, {"R", "G", "B", "Z"}, [](int x, int y, int c) {
+        if (c == 3) return x < 256 ? 1.f : 10.f;
+        return float((x + 2 * y) % 5) * 0.2f;
+    });
+    Scene s = chainScene(plate, "  - {id: film, type: ToFilmSpace, in: plate}\n"
+                                "  - {id: blur, type: Defocus, in: film, curve: {points: [[1, 0], [10, 40]]}}\n"
+                                "  - {id: graded, type: Grade, in: blur, gain: 2}\n");
+    RenderOptions o;
+    o.tileSize = 32;
+    Engine engine(s.graph, o);
+    const ImageBuffer out = engine.render("graded");
+    const RenderStats& st = engine.stats();
+    EXPECT_EQ(st.nodes.at("film").tiles, 16 * 2);
+    EXPECT_EQ(st.nodes.at("blur").tiles, 4);
+    EXPECT_EQ(st.nodes.at("graded").tiles, 4);
+    // Only [0, 128) is out of the far sources' reach (from x = 236 on).
+    EXPECT_EQ(st.nodes.at("blur").skippedTiles, 1);
+    const ImageBuffer film = renderNode(s, "film");
+    const ImageBuffer blurred = engine.render("blur");
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 128; ++x)
+            for (int c = 0; c < 5; ++c) ASSERT_EQ(blurred.pixel(x, y)[c], film.pixel(x, y)[c]) << x << " " << y;
+    for (int tile : {16, 256})
+        for (int threads : {1, 2}) EXPECT_TRUE(sameBits(out, renderNode(s, "graded", threads, tile))) << tile << " " << threads;
+}
+
 TEST(Defocus, DepthComesFromASeparateNode) {
     TempDir dir;
     const std::string plate = dir.file("rgb.exr"), depth = dir.file("depth.exr");

@@ -238,6 +238,12 @@ public:
     // only that input tile, not the whole inputRegion().
     virtual int identityInput(const Box2i& /*tile*/, const Plan& /*plan*/) const { return -1; }
     virtual void compute(TileContext& ctx, const Plan& plan) const = 0;
+    // The edge of this node's tiles in a render whose tiles have edge `renderTileSize`: the
+    // engine cuts each node's image on a grid of its own. Output never depends on it (every
+    // node gives the same bits at any tile size); a node whose cost per tile has a large fixed
+    // part asks for bigger tiles (a scatter handles every source within its reach of a tile,
+    // once per tile it reaches). Values below 1 mean renderTileSize.
+    virtual int tileSize(int renderTileSize) const { return renderTileSize; }
 
     // Files this node reads and writes, as resolved paths. The graph refuses two nodes writing one
     // file and a node writing a file the graph reads; the CLI refuses --stats onto any of them.

@@ -7,6 +7,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -654,6 +658,16 @@ private:
     std::atomic<int64_t> waitedNanos_{0};
 };
 
+// Gives the pages of freed blocks back to the system. The tiles of a band just written were
+// freed, but glibc keeps freed heap pages in the process: as tiles of several sizes come and go
+// (Defocus's big ones among them, Node::tileSize) the 4K Defocus scene peaked 889 MiB without
+// this, 773 MiB with it, in the same time (it only walks the free lists, once a band).
+void returnFreedMemory() {
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
+}
+
 // A sink's write counts as `units` of its render's progress, in the parts it reports.
 class OutputContextImpl final : public OutputContext {
 public:
@@ -677,6 +691,7 @@ public:
         }
         for (const ImageBuffer& band : held_) out.copyFrom(band);
         while (!held_.empty() && held_.front().box().y1 <= y1) held_.erase(held_.begin());
+        returnFreedMemory();
         return out;
     }
     bool cancelled() const override { return engine_.cancelled(); }

@@ -395,7 +395,9 @@ public:
     std::shared_ptr<const StainSet> stainSet(double diameter, bool withLens, bool& kept, int colour = -1) const {
         static std::mutex mutex;
         static std::list<std::pair<std::string, std::shared_ptr<const StainSet>>> recent;  // most recent first
-        constexpr size_t kKept = 8;
+        // A render of a chromatic multires Defocus alone asks for 9 (3 colours x 3 resolutions):
+        // room for two such nodes, so a shot's frames find theirs instead of rebuilding one a frame.
+        constexpr size_t kKept = 18;
         std::ostringstream key;
         key << apertureKey_ << "|" << std::hexfloat << diameter << "|" << levels_ << "|" << withLens << "|"
             << int(stainEdge_) << "|" << colour;

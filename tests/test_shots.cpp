@@ -146,6 +146,23 @@ TEST(Shots, DefocusKeepsItsStainsFromFrameToFrame) {
     EXPECT_EQ(second.box(), Box2i(0, 0, 40, 24));
 }
 
+// Chromatic aberration at multires asks for 9 stain sets (3 colours x 3 resolutions): all kept,
+// or the second frame would rebuild every one (a cache of 8 misses each time, oldest first).
+TEST(Shots, ChromaticMultiresDefocusKeepsAllItsStainSets) {
+    TempDir dir;
+    for (int frame = 1; frame <= 2; ++frame) writeFrame(dir.file("plate.000" + std::to_string(frame) + ".exr"), frame);
+    const Scene scene = parseScene("filmcomp: 1\nsettings: {frames: 1-2}\nnodes:\n"
+                                   "  - {id: plate, type: Read, file: plate.####.exr}\n"
+                                   "  - {id: blur, type: Defocus, in: plate, size: 100.5, quality: multires,\n"
+                                   "     aperture: {chromatic_aberration: 0.05}}\n",
+                                   "test.yaml", dir.path().string());
+    Engine engine(scene.graph, isolatedOptions());
+    engine.render("blur");
+    engine.setFrame(2);
+    engine.render("blur");
+    EXPECT_THAT(engine.stats().nodes.at("blur").notes, ::testing::Contains("stains kept from an earlier render"));
+}
+
 TEST(Shots, ApertureImagesMayBeASequenceToo) {
     TempDir dir;
     writeExr(dir.file("light.exr"), 33, 33, {"R", "G", "B"}, [](int x, int y, int) { return x == 16 && y == 16 ? 1.f : 0.f; });

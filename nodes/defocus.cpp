@@ -352,10 +352,8 @@ public:
     // 16 px they take 13% and 35% more, so those keep the render's (docs/benchmarks.md).
     int tileSize(int renderTileSize) const override {
         constexpr int kLargestTile = 512;
-        const std::optional<double> largest = maxSize_ ? maxSize_
-                                              : mappingLargest_ ? mappingLargest_
-                                              : mapping_.mapsDepth() ? std::nullopt
-                                                                     : std::optional<double>(size_);
+        std::optional<double> largest = maxSize_;
+        if (!largest) largest = mapping_.mapsDepth() ? mappingLargest_ : std::optional<double>(size_);
         if (!largest) return renderTileSize;
         const double widest = *largest * (1 + std::fabs(chromaticAberration_));
         int edge = renderTileSize;

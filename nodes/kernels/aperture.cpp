@@ -28,12 +28,11 @@ double distanceToLine(const Vec2& p, const Vec2& a, const Vec2& b) {
 }
 
 // Appends the end point of every flat piece of the cubic (p0 is already in `out`), splitting at
-// t = 1/2 (de Casteljau) until both control points are within kFlatness of the chord, so the
+// t = 1/2 (de Casteljau) until both control points are within `flatness` of the chord, so the
 // polyline hugs rounded blades without wasting edges on straight ones.
-void flattenCubic(const Vec2& p0, const Vec2& c0, const Vec2& c1, const Vec2& p1, int depth,
+void flattenCubic(const Vec2& p0, const Vec2& c0, const Vec2& c1, const Vec2& p1, double flatness, int depth,
                   std::vector<Vec2>& out) {
-    const bool flat = distanceToLine(c0, p0, p1) <= kFlatness &&
-                      distanceToLine(c1, p0, p1) <= kFlatness;
+    const bool flat = distanceToLine(c0, p0, p1) <= flatness && distanceToLine(c1, p0, p1) <= flatness;
     if (flat || depth >= kMaxSubdivision) {
         out.push_back(p1);
         return;
@@ -41,11 +40,19 @@ void flattenCubic(const Vec2& p0, const Vec2& c0, const Vec2& c1, const Vec2& p1
     const Vec2 a = lerp(p0, c0, 0.5), b = lerp(c0, c1, 0.5), c = lerp(c1, p1, 0.5);
     const Vec2 ab = lerp(a, b, 0.5), bc = lerp(b, c, 0.5);
     const Vec2 mid = lerp(ab, bc, 0.5);
-    flattenCubic(p0, a, ab, mid, depth + 1, out);
-    flattenCubic(mid, bc, c, p1, depth + 1, out);
+    flattenCubic(p0, a, ab, mid, flatness, depth + 1, out);
+    flattenCubic(mid, bc, c, p1, flatness, depth + 1, out);
 }
 
 }  // namespace
+
+std::vector<Vec2> flattenPath(const BezierPath& path, double flatness) {
+    const std::vector<Vec2>& p = path.points;
+    std::vector<Vec2> polyline{p.at(0)};
+    for (size_t i = 0; i < p.size(); i += 3)
+        flattenCubic(p[i], p[i + 1], p[i + 2], p[(i + 3) % p.size()], flatness, 0, polyline);
+    return polyline;
+}
 
 BezierPath polygonAperture(int blades, double rotationDeg, double roundness) {
     if (blades == 0) return polygonAperture(8, 0.0, 1.0);  // 45-degree arcs: radius within 5e-6
@@ -85,10 +92,7 @@ ApertureShape ApertureShape::fromBezier(const BezierPath& path) {
         if (!std::isfinite(point.x) || !std::isfinite(point.y))
             throw std::invalid_argument("ApertureShape: non-finite Bezier point");
 
-    std::vector<Vec2> polyline{p[0]};
-    for (size_t i = 0; i < p.size(); i += 3)
-        flattenCubic(p[i], p[i + 1], p[i + 2], p[(i + 3) % p.size()], 0, polyline);
-
+    const std::vector<Vec2> polyline = flattenPath(path, kFlatness);
     std::vector<Segment> boundary;
     boundary.reserve(polyline.size());
     for (size_t i = 0; i + 1 < polyline.size(); ++i)

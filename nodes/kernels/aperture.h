@@ -22,6 +22,11 @@ struct BezierPath {
     std::vector<Vec2> points;
 };
 
+// The path as a closed polyline (its first point repeated at the end): every cubic split until
+// its control points are within `flatness` (unit coordinates) of the chord, so straight segments
+// stay one edge. Precondition: a well-formed path (see ApertureShape::fromBezier).
+std::vector<Vec2> flattenPath(const BezierPath& path, double flatness);
+
 // The usual iris. blades >= 3: a regular polygon whose corners lie on the unit circle (the
 // "diameter" is measured corner to corner) at angles rotationDeg + k * 360 / blades, so at
 // rotation 0 a corner points along +x; positive rotation turns counter-clockwise on screen.

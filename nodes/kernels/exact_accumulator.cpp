@@ -47,6 +47,19 @@ int bandOf(float v) {
     return (std::max(biasedExponent, 1) - 1) / kBandExponents;
 }
 
+// The values of `band` in `out`: its group's, a new group of zeros if it has none yet.
+uint64_t* groupOf(ExactAccumulator::Quantised& out, int band, int channels) {
+    int g = 0;
+    while (g < out.groups && out.band[size_t(g)] != band) ++g;
+    uint64_t* q = out.q.data() + g * channels;
+    if (g == out.groups) {
+        out.band[size_t(g)] = band;
+        std::fill(q, q + channels, uint64_t(0));
+        ++out.groups;
+    }
+    return q;
+}
+
 // The difference-buffer update of one span, for one band group of a quantised value:
 // +q at `begin`, -q at `end`. kFixedChannels > 0 lets the compiler unroll the channel loop into
 // a couple of vector adds; 0 means "channels known at run time". `q` must not alias the cells
@@ -98,19 +111,51 @@ ExactAccumulator::ExactAccumulator(const Box2i& box, int channels) : box_(box), 
 void ExactAccumulator::reset(const Box2i& box) {
     box_ = box;
     for (Band& band : bands_) band.used = false;
+    if (slopes_) shearFor(slopes_);
+}
+
+void ExactAccumulator::shearFor(const std::shared_ptr<const std::vector<double>>& slopes) {
+    if (slopes_ != slopes) sheared_.resize(slopes->size());  // keeps the buffers' memory
+    slopes_ = slopes;
+    for (size_t d = 0; d < sheared_.size(); ++d) {
+        Sheared& s = sheared_[d];
+        s.slope = (*slopes)[d];
+        // The shift is monotonic in y: its extremes are at the first and last row. Column u
+        // lands in [x0, x1] in some row iff u is in [x0 - highest, x1 - lowest].
+        const int first = s.shift(box_.y0), last = s.shift(box_.y1 - 1);
+        s.uMin = box_.x0 - std::max(first, last);
+        s.width = box_.x1 - std::min(first, last) - s.uMin + 1;
+        for (ShearedBand& band : s.bands) band.used = false;
+    }
+}
+
+ExactAccumulator::ShearedBand& ExactAccumulator::shearedBand(Sheared& sheared, int band) {
+    ShearedBand& b = sheared.bands[size_t(band)];
+    if (b.used) return b;
+    b.used = true;
+    b.cells.sized(size_t(box_.height()) * size_t(sheared.width) * size_t(channels_));
+    b.rowTouched.assign(size_t(box_.height()), 0);
+    b.firstRow = box_.height();
+    b.iLo = sheared.width;
+    b.iHi = -1;
+    return b;
 }
 
 void ExactAccumulator::CellBuffer::AlignedDelete::operator()(uint64_t* p) const {
     ::operator delete[](p, kCellAlignment);
 }
 
-uint64_t* ExactAccumulator::CellBuffer::zeroed(size_t count) {
+uint64_t* ExactAccumulator::CellBuffer::sized(size_t count) {
     if (count > capacity_) {
         void* memory = ::operator new[](count * sizeof(uint64_t), kCellAlignment);
         cells_.reset(static_cast<uint64_t*>(memory));
         capacity_ = count;
     }
-    std::fill_n(cells_.get(), count, uint64_t(0));
+    return cells_.get();
+}
+
+uint64_t* ExactAccumulator::CellBuffer::zeroed(size_t count) {
+    std::fill_n(sized(count), count, uint64_t(0));
     return cells_.get();
 }
 
@@ -130,16 +175,33 @@ void ExactAccumulator::quantiseInto(const float* values, float weight, Quantised
         assert(std::isfinite(v) && "ExactAccumulator: values must be finite");
         if (v == 0) continue;
         const int band = bandOf(v);
-        int g = 0;
-        while (g < out.groups && out.band[size_t(g)] != band) ++g;
-        uint64_t* q = out.q.data() + g * channels;
-        if (g == out.groups) {
-            out.band[size_t(g)] = band;
-            std::fill(q, q + channels, uint64_t(0));
-            ++out.groups;
-        }
         // Exact: a power-of-two scaling to an integer below 2^40.
-        q[c] = uint64_t(int64_t(double(v) * kScales.quantum[band]));
+        groupOf(out, band, channels)[c] = uint64_t(int64_t(double(v) * kScales.quantum[band]));
+    }
+}
+
+template <int kFixedChannels>
+void ExactAccumulator::quantiseNearLargest(const float* values, Quantised& out) const {
+    const int channels = kFixedChannels > 0 ? kFixedChannels : channels_;
+    float largest = 0;
+    for (int c = 0; c < channels; ++c) largest = std::max(largest, std::fabs(values[c]));
+    assert(std::isfinite(largest) && "ExactAccumulator: values must be finite");
+    const int top = bandOf(largest);
+    // 2^16 quanta: rounded to the nearest, a value is within 2^-17 of itself.
+    constexpr double kEnoughQuanta = 65536;
+    out.groups = 0;
+    uint64_t* q = groupOf(out, top, channels);
+    for (int c = 0; c < channels; ++c) {
+        const double scaled = double(values[c]) * kScales.quantum[top];
+        if (std::fabs(scaled) >= kEnoughQuanta) {
+            q[c] = uint64_t(int64_t(scaled + std::copysign(0.5, scaled)));
+            continue;
+        }
+        if (values[c] == 0) continue;
+        // Too small for the largest's band (so in a lower one): its own, exact, as quantiseInto
+        // puts it.
+        const int band = bandOf(values[c]);
+        groupOf(out, band, channels)[c] = uint64_t(int64_t(double(values[c]) * kScales.quantum[band]));
     }
 }
 
@@ -226,7 +288,115 @@ void ExactAccumulator::splatSpans(int cx, int cy, bool clipColumns, const Span* 
     }
 }
 
-void ExactAccumulator::resolve(float* out, size_t pixelStride, size_t rowStride) const {
+void ExactAccumulator::splatOutline(int cx, int cy, const StainOutline& outline, const float* values) {
+    if (std::all_of(values, values + channels_, [](float v) { return v == 0; })) return;
+    if (outline.slopes != slopes_) shearFor(outline.slopes);
+    switch (channels_) {
+        case 1: return splatEdges<1>(cx, cy, outline, values);
+        case 2: return splatEdges<2>(cx, cy, outline, values);
+        case 3: return splatEdges<3>(cx, cy, outline, values);
+        case 4: return splatEdges<4>(cx, cy, outline, values);
+        case 5: return splatEdges<5>(cx, cy, outline, values);
+        case 6: return splatEdges<6>(cx, cy, outline, values);
+        case 7: return splatEdges<7>(cx, cy, outline, values);
+        default: return splatEdges<0>(cx, cy, outline, values);
+    }
+}
+
+template <int kFixedChannels>
+void ExactAccumulator::splatEdges(int cx, int cy, const StainOutline& outline, const float* values) {
+    const int channels = kFixedChannels > 0 ? kFixedChannels : channels_;
+    Quantised value;
+    quantiseNearLargest<kFixedChannels>(values, value);
+    // One pass per band group (nearly always one), as splatSpans does.
+    for (int g = 0; g < value.groups; ++g)
+        splatEdgesOfBand<kFixedChannels>(cx, cy, outline, value.q.data() + g * channels, value.band[size_t(g)], channels);
+}
+
+template <int kFixedChannels>
+void ExactAccumulator::splatEdgesOfBand(int cx, int cy, const StainOutline& outline, const uint64_t* q, int band,
+                                        int runtimeChannels) {
+    const int channels = kFixedChannels > 0 ? kFixedChannels : runtimeChannels;
+    // Pixel coordinates stay far inside int, so truncation gives ceil without libm's call.
+    const auto ceilToInt = [](double x) {
+        const int i = int(x);
+        return i + (x > i ? 1 : 0);
+    };
+    // A span's start adds the value, its end subtracts it: an edge of sign -1 does the opposite.
+    const auto add = [channels](uint64_t* cell, const uint64_t* value, int sign) {
+        if (sign > 0)
+            for (int c = 0; c < channels; ++c) cell[c] += value[c];
+        else
+            for (int c = 0; c < channels; ++c) cell[c] -= value[c];
+    };
+    for (const OutlineEdge& e : outline.edges) {
+        const int y0 = std::max(cy + e.dy0, box_.y0), y1 = std::min(cy + e.dy1, box_.y1);
+        if (y0 >= y1) continue;
+        if (e.direction < 0) {
+            // Each row at its own crossing. Left of the box a span starts at its edge; right
+            // of it (column x1 and beyond) nothing is read.
+            uint64_t* cells = bandCells(band);
+            for (int y = y0; y < y1; ++y) {
+                const int x = std::clamp(cx + ceilToInt(e.c + e.slope * (y - cy)), box_.x0, box_.x1);
+                add(cells + size_t(y - box_.y0) * cellsPerRow() + size_t(x - box_.x0) * size_t(channels), q, e.sign);
+            }
+            continue;
+        }
+        // Row y's crossing is ceil(a + slope * y), a = cx + c - slope * cy; the buffer takes it
+        // as ceil(a) + shift(y), within a pixel of it.
+        Sheared& s = sheared_[size_t(e.direction)];
+        const int i = std::clamp(cx + ceilToInt(e.c - e.slope * cy), s.uMin, s.uMin + s.width - 1) - s.uMin;
+        ShearedBand& b = shearedBand(s, band);
+        b.iLo = std::min(b.iLo, i);
+        b.iHi = std::max(b.iHi, i);
+        b.firstRow = std::min(b.firstRow, y0 - box_.y0);
+        const size_t rowCells = size_t(s.width) * size_t(channels);
+        const auto cell = [&](int row) {
+            uint64_t* r = b.cells.data() + size_t(row) * rowCells;
+            if (!b.rowTouched[size_t(row)]) {
+                std::fill_n(r, rowCells, uint64_t(0));
+                b.rowTouched[size_t(row)] = 1;
+            }
+            return r + size_t(i) * size_t(channels);
+        };
+        add(cell(y0 - box_.y0), q, e.sign);
+        if (y1 < box_.y1) add(cell(y1 - box_.y0), q, -e.sign);
+    }
+}
+
+void ExactAccumulator::foldSheared() {
+    const size_t channels = size_t(channels_), rowCells = cellsPerRow();
+    const int width = box_.width();
+    std::vector<uint64_t> running;
+    for (Sheared& s : sheared_)
+        for (int b = 0; b < kBands; ++b) {
+            ShearedBand& band = s.bands[size_t(b)];
+            if (!band.used) continue;
+            band.used = false;
+            uint64_t* rows = bandCells(b);
+            // Columns no edge landed in stay 0 all the way down.
+            const size_t lo = size_t(band.iLo), hi = size_t(band.iHi) + 1;
+            running.assign(size_t(s.width) * channels, 0);
+            for (int y = band.firstRow; y < box_.height(); ++y) {
+                if (band.rowTouched[size_t(y)]) {
+                    const uint64_t* in = band.cells.data() + size_t(y) * size_t(s.width) * channels;
+                    for (size_t k = lo * channels; k < hi * channels; ++k) running[k] += in[k];
+                }
+                uint64_t* out = rows + size_t(y) * rowCells;
+                // Column u = uMin + i lands at x - x0 = i + toBox; clamped, left of the box is its
+                // first column and right of it the spare last cell, which resolve never reads.
+                const int toBox = s.uMin + s.shift(box_.y0 + y) - box_.x0;
+                for (size_t i = lo; i < hi; ++i) {
+                    const uint64_t* r = running.data() + i * channels;
+                    uint64_t* o = out + size_t(std::clamp(int(i) + toBox, 0, width)) * channels;
+                    for (size_t c = 0; c < channels; ++c) o[c] += r[c];
+                }
+            }
+        }
+}
+
+void ExactAccumulator::resolve(float* out, size_t pixelStride, size_t rowStride) {
+    foldSheared();
     const size_t width = size_t(box_.width()), channels = size_t(channels_);
     const size_t rowCells = cellsPerRow();
     std::vector<double> sum(width * channels);

@@ -40,11 +40,14 @@
 #include <filmcomp/box.h>
 
 #include "nodes/kernels/stain.h"
+#include "nodes/kernels/stain_outline.h"
 
 #include <array>
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace filmcomp::kernels {
 
@@ -88,9 +91,20 @@ public:
     // (rasterizeStain and stainFromSpans guarantee it; checked by assert in debug builds).
     void splat(int cx, int cy, const Stain& stain, const float* values);
 
+    // quality: fast (stain_outline.h): adds values[c] to the pixels between the outline's
+    // crossings around (cx, cy), clipped to the box, at a cost per edge. A sheared edge adds its
+    // value where it enters the box's rows and subtracts it where it leaves, in its direction's
+    // sheared difference buffer (one per direction and band, allocated on first use in a tile);
+    // resolve() integrates those along their directions into the rows. A channel is rounded to
+    // within 2^-17 of itself where that keeps a pixel's channels in one band (else exact, as in
+    // splat()); the sums are integers, so the same bits come for any order of sources and any
+    // tiling. Every outline splatted into one box must share one slopes table.
+    void splatOutline(int cx, int cy, const StainOutline& outline, const float* values);
+
     // Writes the sums: channels() floats per pixel, pixel (x, y) of the box at
-    // out + (y - box.y0) * rowStride + (x - box.x0) * pixelStride (strides in floats).
-    void resolve(float* out, size_t pixelStride, size_t rowStride) const;
+    // out + (y - box.y0) * rowStride + (x - box.x0) * pixelStride (strides in floats). Folds
+    // the sheared buffers into the rows first, so it is called once per box.
+    void resolve(float* out, size_t pixelStride, size_t rowStride);
 
 private:
     // Cell storage on 64-byte boundaries, so a 4-channel cell (32 bytes) never straddles a
@@ -98,6 +112,7 @@ private:
     class CellBuffer {
     public:
         uint64_t* zeroed(size_t count);  // the first `count` cells, set to 0
+        uint64_t* sized(size_t count);   // room for `count` cells, left as they are
         uint64_t* data() { return cells_.get(); }
         const uint64_t* data() const { return cells_.get(); }
 
@@ -123,9 +138,47 @@ private:
     void splatSpans(int cx, int cy, bool clipColumns, const Span* first, const Span* last,
                     const float* values);
 
+    // One direction's sheared difference buffer: cell (u, y) stands for column u + shift(y) of
+    // row y, shift(y) = ceil(slope * y - 1/2) in global rows, so an edge is one column u all
+    // along. An edge whose row-y crossing is ceil(a + slope * y) is put at u = ceil(a): one
+    // crossing in four is then a pixel off (stain_outline.h). Columns u in [uMin, uMin + width)
+    // reach from left of the box to right of it in every row; an edge beyond them is clamped to
+    // the first or last (it lies left of the box, starting its spans at the box's left edge, or
+    // right of it, where nothing is kept).
+    // One band of it. A row is zeroed when an edge first lands in it, and resolve() integrates
+    // only from the first such row on and over the columns edges landed in: a tile's layer or
+    // band that few sources reach costs little.
+    struct ShearedBand {
+        CellBuffer cells;
+        bool used = false;
+        std::vector<uint8_t> rowTouched;
+        int firstRow = 0, iLo = 0, iHi = 0;  // rows and columns (u - uMin) edges landed in
+    };
+    struct Sheared {
+        double slope = 0;
+        int uMin = 0, width = 0;
+        std::array<ShearedBand, kBands> bands;
+        int shift(int y) const { return int(std::ceil(slope * y - 0.5)); }
+    };
+    ShearedBand& shearedBand(Sheared& sheared, int band);  // allocated on first use in a box
+    // quality: fast's quantisation: every channel within 2^-17 of itself in the band of the
+    // largest where that band holds it to 2^16 quanta or more (in film space L * F(I) and L differ
+    // by F(I), which would often put them in two bands and double the updates); the others
+    // exact in their own bands.
+    template <int kFixedChannels>
+    void quantiseNearLargest(const float* values, Quantised& out) const;
+    template <int kFixedChannels>
+    void splatEdges(int cx, int cy, const StainOutline& outline, const float* values);
+    template <int kFixedChannels>
+    void splatEdgesOfBand(int cx, int cy, const StainOutline& outline, const uint64_t* q, int band, int runtimeChannels);
+    void shearFor(const std::shared_ptr<const std::vector<double>>& slopes);  // sets up sheared_ for box_
+    void foldSheared();  // adds every sheared buffer, integrated, into the band rows
+
     Box2i box_;
     int channels_ = 0;
     std::array<Band, kBands> bands_;
+    std::shared_ptr<const std::vector<double>> slopes_;  // what sheared_ is for; null = no outline yet
+    std::vector<Sheared> sheared_;
 };
 
 }  // namespace filmcomp::kernels

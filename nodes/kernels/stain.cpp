@@ -255,6 +255,12 @@ StainBank::StainBank(const ApertureShape& shape, double maxDiameter, int levels,
     }
 }
 
+void StainBank::widenReach(int level, int reach) {
+    Stain& stain = stains_.at(size_t(level));
+    stain.reach = std::max(stain.reach, reach);
+    maxReach_ = std::max(maxReach_, stain.reach);
+}
+
 double StainBank::diameter(int level) const {
     return level * maxDiameter_ / (levels() - 1);
 }

@@ -108,6 +108,10 @@ public:
     // continuously with its diameter. Clamped like levelFor; NaN -> level 0.
     LevelBlend blendFor(double diameter) const;
     int maxReach() const { return maxReach_; }
+    // Raises the level's reach to at least `reach` (and maxReach with it), for a scatter that
+    // sends the level's sources through something a little wider than its spans (quality: fast's
+    // outlines, stain_outline.h). Only while the bank is not yet shared between threads.
+    void widenReach(int level, int reach);
 
 private:
     std::vector<Stain> stains_;

@@ -119,9 +119,23 @@ Outline shaped(const Outline& outline, const kernels::LensShape& lens, const Val
     }
 }
 
+// quality: fast's outlines: curves flattened to 1/256 of the radius (0.25 px at 128 px), or
+// more coarsely until they need at most 4 directions (a circle: its 8 chords). Only sources
+// dimmer than highlights take them (kFastHighlight).
+constexpr double kFastFlatness = 1.0 / 256;
+constexpr size_t kFastDirections = 4;
+// quality: fast scatters sources brighter than this (film space: the plate's luminance; else any
+// scattered channel) through their exact spans: the highlights whose bokeh show.
+constexpr float kFastHighlight = 1.0f;
+
 // The aperture; `colour` 0, 1, 2: that channel's mask of a colour aperture image (-1 otherwise).
-ApertureShape readAperture(const NodeParams& p, int colour) {
+// With `outline`, also its edges for quality: fast.
+ApertureShape readAperture(const NodeParams& p, int colour, kernels::ApertureOutline* outline = nullptr) {
     const Value& a = p.value("aperture");
+    const auto fromPath = [&](const kernels::BezierPath& path) {
+        if (outline) *outline = kernels::ApertureOutline::fromBezier(path, kFastFlatness, kFastDirections);
+        return ApertureShape::fromBezier(path);
+    };
     try {
         size_t outlineKeys = 0;  // those of bezier / image, which take only the lens keys beside them
         for (const auto& [key, v] : a.asMap()) {
@@ -147,12 +161,13 @@ ApertureShape readAperture(const NodeParams& p, int colour) {
                     throw Error("Bezier points lie in the unit square [-1, 1]^2", pt.where);
                 path.points.push_back({xy[0], xy[1]});
             }
-            return ApertureShape::fromBezier(shaped(path, lens, a));
+            return fromPath(shaped(path, lens, a));
         }
         if (const Value* image = a.find("image")) {
             if (outlineKeys != 1) throw Error("'image' stands alone in an aperture (but for colour, aspect, inner_radius, cats_eye, chromatic_aberration, profile)", image->where);
             const kernels::ApertureMask mask =
                 shaped(apertureFromImage(apertureImageFile(p), image->where, colour, a.find("colour")), lens, a);
+            if (outline) *outline = kernels::ApertureOutline::fromMask(mask);
             return ApertureShape::fromMask(mask.width, mask.height, mask.inside);
         }
         // A polygon's keys left out keep the default aperture's values.
@@ -163,7 +178,7 @@ ApertureShape readAperture(const NodeParams& p, int colour) {
         const double r = roundness->asFiniteNumber();
         if (r < 0 || r > 1) throw Error("roundness goes from 0 (straight blades) to 1 (circle)", roundness->where);
         const double rotation = p.mapKey("aperture", "rotation")->asFiniteNumber();
-        return ApertureShape::fromBezier(shaped(kernels::polygonAperture(n, rotation, r), lens, a));
+        return fromPath(shaped(kernels::polygonAperture(n, rotation, r), lens, a));
     } catch (const std::invalid_argument& e) {
         p.fail("aperture", e.what());
     } catch (const Error& e) {
@@ -316,14 +331,20 @@ public:
         : ScatterOp(p, OrdinaryInput::Normalise),
           apertureFile_(apertureImageFile(p)),
           apertureVersion_(apertureFile_.empty() ? "" : fileVersion(apertureFile_)),
-          shape_(readAperture(p, readColourAperture(p) ? 1 : -1)),
+          fast_(quality() == "fast"),
+          shape_(readAperture(p, readColourAperture(p) ? 1 : -1, fast_ ? &outline_ : nullptr)),
           apertureKey_(p.value("aperture").canonical() + "|" + apertureVersion_),
           mapping_(p) {
         chromaticAberration_ = readChromaticAberration(p);
         const bool colourAperture = readColourAperture(p);
         // R, G, B through their own stains: a colour image's own masks, each scaled by its aberration.
         if (chromaticAberration_ != 0 || colourAperture)
-            for (int c = 0; c < 3; ++c) colourShapes_.push_back(c == 1 || !colourAperture ? shape_ : readAperture(p, c));
+            for (int c = 0; c < 3; ++c) {
+                colourOutlines_.push_back(outline_);
+                colourShapes_.push_back(c == 1 || !colourAperture
+                                            ? shape_
+                                            : readAperture(p, c, fast_ ? &colourOutlines_.back() : nullptr));
+            }
         occlusionLayers_ = p.boolean("occlusion") ? p.integer("depth_layers") : 1;
         catsEye_ = readCatsEye(p);
         profile_ = readProfile(p);
@@ -343,6 +364,7 @@ public:
         if (p.has("depth") && !mapsDepth) p.fail("depth", "needs curve or camera to turn depth into a diameter");
         if (!p.has("size") && !mapsDepth) fail("needs size (constant blur) or curve/camera (depth-driven blur)");
         readMotion(p);
+        if (fast_) refuseWhatFastCannotHonour(p);
     }
 
     // Tiles at least twice as wide as the largest stain the parameters ask for (up to 512 px).
@@ -384,6 +406,14 @@ public:
     struct StainSet {
         StainBank bank;
         std::vector<Stain> flipped;  // empty without a lens
+        // quality: fast: each level's outline and flipped's, without edges where the level's
+        // spans cost less; empty otherwise.
+        std::vector<kernels::StainOutline> outlines, flippedOutlines;
+        const kernels::StainOutline* outlineOf(int level, bool flip) const {
+            if (outlines.empty()) return nullptr;
+            const kernels::StainOutline& o = (flip ? flippedOutlines : outlines)[size_t(level)];
+            return o.edges.empty() ? nullptr : &o;
+        }
     };
 
     // The stain set of this aperture at `diameter`, from the few kept across renders: the frames of
@@ -398,7 +428,7 @@ public:
         constexpr size_t kKept = 18;
         std::ostringstream key;
         key << apertureKey_ << "|" << std::hexfloat << diameter << "|" << levels_ << "|" << withLens << "|"
-            << int(stainEdge_) << "|" << colour;
+            << int(stainEdge_) << "|" << colour << "|" << fast_;
         {
             std::lock_guard<std::mutex> lock(mutex);
             for (auto it = recent.begin(); it != recent.end(); ++it)
@@ -410,9 +440,11 @@ public:
         }
         // Built without the lock: another render may build the same set meanwhile, which only
         // costs time.
-        StainBank bank(colour < 0 ? shape_ : colourShapes_[size_t(colour)], diameter, levels_, stainEdge_, profile_);
-        std::vector<Stain> flipped = withLens ? flipAll(bank) : std::vector<Stain>{};
-        auto made = std::make_shared<const StainSet>(StainSet{std::move(bank), std::move(flipped)});
+        StainSet set{StainBank(colour < 0 ? shape_ : colourShapes_[size_t(colour)], diameter, levels_, stainEdge_, profile_),
+                     {}, {}, {}};
+        if (withLens) set.flipped = flipAll(set.bank);
+        if (fast_) addOutlines(set, colour < 0 ? outline_ : colourOutlines_[size_t(colour)], withLens);
+        auto made = std::make_shared<const StainSet>(std::move(set));
         std::lock_guard<std::mutex> lock(mutex);
         recent.emplace_front(key.str(), made);
         if (recent.size() > kKept) recent.pop_back();
@@ -436,6 +468,8 @@ public:
         Shutter shutter;
         int u = -1, v = -1;  // the vector channels
         int pathReach = 0;   // the longest path's reach, px at full resolution
+        int luminanceChannel = -1;  // film space: the input's film.L (quality: fast's highlights)
+        bool outlines = false;      // quality: fast, and some level is scattered through its outline
         bool depthDriven() const { return depthSlot >= 0; }
     };
 
@@ -444,6 +478,7 @@ public:
         DefocusPlan& p = *plan;
         const ImageInfo& src = ctx.inputInfo(0);
         resolveDepthAndChannels(ctx, p);
+        if (p.filmSpace) p.luminanceChannel = src.channelIndex(kFilmLuminance);
         if (!colourShapes_.empty())
             scatterPerColour(p, src, chromaticAberration_ != 0 ? "aperture: chromatic_aberration" : "aperture: colour");
         if (p.depthDriven()) p.map = mapping_.resolve(ctx, {p.depthSlot, p.depthIndex});
@@ -506,6 +541,16 @@ public:
                            : stainSet(diameter * colourScale(c), p.map.lens.has_value(), kept, c);
         }
         p.bank = &p.stainSets[0]->bank;
+        if (fast_) {
+            ctx.note(fastNote(*p.stainSets[0]));
+            const auto hasOutline = [](const StainSet& set) {
+                for (int level = 0; level < set.bank.levels(); ++level)
+                    if (set.outlineOf(level, false)) return true;
+                return false;
+            };
+            for (const DefocusPlan::StainSets* sets : passSets(p))
+                for (const auto& set : *sets) p.outlines = p.outlines || (set && hasOutline(*set));
+        }
         if (catsEye_ > 0) p.catsEye = std::make_shared<CatsEyeStains>(catsEye_, src.format);
         // Coarse stains land on a cell up to 2^shift px from their source and are read back
         // bilinearly: the reach grows by 3 coarse cells.
@@ -545,6 +590,14 @@ public:
         if (coarse) field.scaleShift.assign(field.perPixel.size(), 0);
         std::optional<CatsEyeStains::TileMemo> catsEye;
         if (p.catsEye) catsEye.emplace(*p.catsEye);
+        if (p.outlines) field.outline.assign(field.perPixel.size(), nullptr);
+        // quality: fast keeps the spans of highlights: their bokeh are what the eye sees, a pixel
+        // off on their rims is what PSNR and IoU against exact measure, and they are few.
+        const auto isHighlight = [&](size_t i) {
+            const float* px = src.pixel(region.x0 + int(i % size_t(region.width())), region.y0 + int(i / size_t(region.width())));
+            if (p.luminanceChannel >= 0) return px[p.luminanceChannel] > kFastHighlight;
+            return std::any_of(p.scattered.begin(), p.scattered.end(), [&](int c) { return px[c] > kFastHighlight; });
+        };
         auto assign = [&](size_t i, double signedDiameter) {
             const kernels::LevelBlend blend = p.bank->blendFor(std::fabs(signedDiameter));
             // Hot: once per source pixel per tile, so the level's diameter is looked up only when
@@ -560,6 +613,9 @@ public:
             };
             const Stain& lower = stainOf(blend.level);
             field.perPixel[i] = &lower;
+            if (!field.outline.empty())
+                if (const kernels::StainOutline* outline = set.outlineOf(blend.level, flipped))
+                    if (!isHighlight(i)) field.outline[i] = outline;
             // Two single-pixel levels blend to the pixel itself: left unblended, in-focus tiles pass through.
             if (blend.next > 0 && !(kernels::isIdentity(lower) && kernels::isIdentity(stainOf(blend.level + 1))))
                 field.blendInto(i, stainOf(blend.level + 1), blend.next);
@@ -589,6 +645,62 @@ public:
     }
 
 private:
+    // quality: fast scatters the paper's binary, flat stains through their outlines: a parameter
+    // asking for more is an error, never a quiet fallback.
+    void refuseWhatFastCannotHonour(const NodeParams& p) const {
+        const std::string why = " needs quality: exact (or multires, preview); quality: fast scatters flat, binary "
+                                "stains through their outlines";
+        if (stainEdge_ == kernels::StainEdge::Coverage) p.fail("antialias", "antialias: true" + why);
+        if (p.has("vectors")) p.fail("vectors", "motion along vectors" + why);
+        const Value& a = p.value("aperture");
+        if (!profile_.isFlat()) throw Error("'aperture': a profile" + why, a.find("profile")->where, p.decl().id);
+        if (catsEye_ > 0) throw Error("'aperture': cats_eye" + why, a.find("cats_eye")->where, p.decl().id);
+    }
+
+    // For render -v and --stats: "quality fast: stains from 21.5 px through their outline (2 edge
+    // directions); highlights keep their spans".
+    std::string fastNote(const StainSet& set) const {
+        std::ostringstream os;
+        os << std::setprecision(3) << "quality fast: ";
+        int level = 0;
+        while (level < set.bank.levels() && !set.outlineOf(level, false)) ++level;
+        if (level == set.bank.levels()) os << "every stain is small enough for its spans";
+        else
+            os << "stains from " << set.bank.diameter(level) << " px through their outline (" << outline_.slopes().size()
+               << " edge directions)";
+        os << "; highlights (luminance > " << kFastHighlight << ") keep their spans";
+        return os.str();
+    }
+
+    // Each level's outline where it costs less than the level's spans (the default hexagon: from
+    // about 24 px on), the level's reach widened to cover it.
+    static void addOutlines(StainSet& set, const kernels::ApertureOutline& shape, bool withLens) {
+        for (int level = 0; level < set.bank.levels(); ++level) {
+            const double diameter = set.bank.diameter(level);
+            const size_t spanUpdates = 2 * set.bank.stain(level).spans.size();
+            // Worth it while kOutlineCost * (updates + directions) < spanUpdates, so never with
+            // more updates than this.
+            const size_t budget = spanUpdates / kOutlineCost > shape.slopes().size()
+                                      ? spanUpdates / kOutlineCost - shape.slopes().size()
+                                      : 0;
+            kernels::StainOutline outline = shape.at(diameter, false, budget);
+            kernels::StainOutline flipped = withLens ? shape.at(diameter, true, budget) : kernels::StainOutline{};
+            if (!outline.edges.empty() && kOutlineCost * (outline.updates() + shape.slopes().size()) < spanUpdates) {
+                set.bank.widenReach(level, std::max(outline.reach, flipped.reach));
+                if (withLens) set.flipped[size_t(level)].reach = std::max(set.bank.stain(level).reach, set.flipped[size_t(level)].reach);
+            } else {
+                outline.edges.clear();
+                flipped.edges.clear();
+            }
+            set.outlines.push_back(std::move(outline));
+            if (withLens) set.flippedOutlines.push_back(std::move(flipped));
+        }
+    }
+    // An outline's update costs about 4 span updates (it lands in a buffer sheared along its
+    // edge, not in the row the last one touched), and so does each direction's integration once
+    // per tile, shared by the tile's sources (measured at 128-px stains, docs/benchmarks.md).
+    static constexpr size_t kOutlineCost = 4;
+
     // `vectors`, `vector_channels`, `shutter`: the two keys only mean something with vectors.
     void readMotion(const NodeParams& p) {
         if (!p.has("vectors")) {
@@ -830,6 +942,9 @@ private:
 
     std::string apertureFile_;     // "" unless the aperture is an image
     std::string apertureVersion_;  // fileVersion() of it when shape_ was read
+    bool fast_;  // quality: fast
+    kernels::ApertureOutline outline_;  // shape_'s edges, for quality: fast
+    std::vector<kernels::ApertureOutline> colourOutlines_;  // colourShapes_'s, for quality: fast
     ApertureShape shape_;  // G's mask of a colour aperture image
     std::vector<ApertureShape> colourShapes_;  // R, G, B's when each colour has its own stains; else empty
     double chromaticAberration_ = 0;
@@ -906,9 +1021,11 @@ NodeType defocusNodeType() {
                            "snapped to the nearest level")};
     for (ParamSpec& spec : ScatterOp::scatterParamSpecs(
              OrdinaryInput::Normalise,
-             "exact: span scatter (default); reference: brute-force splat; multires: stains >= 32 px at 1/2, "
-             ">= 96 px at 1/4 resolution; preview: " + preview + " levels, stains >= 8 px at 1/2, >= 24 px at 1/4",
-             {"multires", "preview"}))
+             "exact: span scatter (default); reference: brute-force splat; fast: large stains through their "
+             "outline's edges, a cost per source that does not grow with the stain (crossings within a pixel of "
+             "exact's; binary, flat stains: no antialias, profile, cats_eye or vectors); multires: stains >= 32 px at "
+             "1/2, >= 96 px at 1/4 resolution; preview: " + preview + " levels, stains >= 8 px at 1/2, >= 24 px at 1/4",
+             {"fast", "multires", "preview"}))
         params.push_back(std::move(spec));
     // The camera and focus controls, after depth_units in `filmcomp help Defocus`.
     const auto units = std::find_if(params.begin(), params.end(), [](const ParamSpec& s) { return s.name == "depth_units"; });

@@ -206,21 +206,25 @@ std::vector<float> ScatterOp::accumulate(const TileContext& ctx, const StainFiel
             const StainField::Blend blend = field.blend.empty() ? StainField::Blend{} : field.blend[i];
             // Arithmetic shift: floor, negative coordinates too.
             sourceValues(src.pixel(x, y), stain, blend.next ? 1.0 - double(blend.fraction) : 1.0);
-            splat(x >> shift, y >> shift, stain);
+            splat(x >> shift, y >> shift, stain, field.outline.empty() ? nullptr : field.outline[i]);
             if (!blend.next) continue;
             sourceValues(src.pixel(x, y), *blend.next, blend.fraction);
-            splat(x >> shift, y >> shift, *blend.next);
+            splat(x >> shift, y >> shift, *blend.next, nullptr);
         }
     };
     const size_t nacc = size_t(layout.accumulated);
     std::vector<float> sums(size_t(box.area()) * nacc);
     if (!reference_) {
         ExactAccumulator& acc = threadAccumulator(box, layout.accumulated);
-        forEachSource([&](int x, int y, const Stain& s) { acc.splat(x, y, s, values.data()); });
+        forEachSource([&](int x, int y, const Stain& s, const kernels::StainOutline* outline) {
+            if (outline) acc.splatOutline(x, y, *outline, values.data());
+            else acc.splat(x, y, s, values.data());
+        });
         acc.resolve(sums.data(), nacc, nacc * size_t(box.width()));
     } else {
         std::vector<double> acc(sums.size(), 0.0);
-        forEachSource([&](int x, int y, const Stain& s) {
+        // The reference splats the stain's spans: outlines are quality: fast's alone.
+        forEachSource([&](int x, int y, const Stain& s, const kernels::StainOutline*) {
             kernels::referenceSplat(acc.data(), box, layout.accumulated, x, y, s, values.data());
         });
         for (size_t k = 0; k < acc.size(); ++k) sums[k] = float(std::clamp(acc[k], -double(FLT_MAX), double(FLT_MAX)));

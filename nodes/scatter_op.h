@@ -8,6 +8,7 @@
 #include <filmcomp/node.h>
 
 #include "nodes/kernels/stain.h"
+#include "nodes/kernels/stain_outline.h"
 
 #include <array>
 #include <cstdint>
@@ -51,6 +52,10 @@ struct StainField {
     std::vector<uint8_t> scaleShift;  // per source pixel; empty = all full resolution
     int layers = 1;                   // > 1: `layer` holds each source pixel's depth layer
     std::vector<uint8_t> layer;
+    // quality: fast: the outline a source's stain is scattered through instead of its spans
+    // (stain_outline.h), null for its spans; empty = spans for all. perPixel still gives the
+    // stain's reach (widened to cover the outline, StainBank::widenReach) and weight sum.
+    std::vector<const kernels::StainOutline*> outline;
     std::deque<kernels::Stain> owned;
     // The colour pass the stains are for (ScatterPlan::perColour): 0 R, 1 G, 2 B; -1 = one pass
     // for every channel.

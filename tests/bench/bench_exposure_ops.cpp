@@ -69,12 +69,13 @@ void registerAll() {
     const std::string hd = "2048x1080";
     for (int threads : {1, 2})
         for (int d : {8, 16, 32, 64, 128})
-            for (const char* q : {"exact", "multires", "preview"})
+            for (const char* q : {"exact", "fast", "multires", "preview"})
                 add("Defocus/" + hd + "/d" + std::to_string(d) + "/" + q + "/threads" + std::to_string(threads), 2048,
                     1080, defocus(d, q, false), threads, 2);
     for (int d : {16, 64, 128})
-        add("Defocus/" + hd + "/d" + std::to_string(d) + "/exact+occlusion/threads2", 2048, 1080, defocus(d, "exact", true),
-            2, 2);
+        for (const char* q : {"exact", "fast"})
+            add("Defocus/" + hd + "/d" + std::to_string(d) + "/" + q + "+occlusion/threads2", 2048, 1080,
+                defocus(d, q, true), 2, 2);
     for (int d : {16, 64})
         add("Defocus/" + hd + "/d" + std::to_string(d) + "/reference/threads2", 2048, 1080, defocus(d, "reference", false), 2,
             1);
@@ -86,6 +87,8 @@ void registerAll() {
                 2048, 1080, defocus(d, "exact", occlusion, true), 2, 2);
     add("Defocus/4096x2160/d128/exact/threads2", 4096, 2160, defocus(128, "exact", false), 2, 1);
     add("Defocus/4096x2160/d128/exact+occlusion/threads2", 4096, 2160, defocus(128, "exact", true), 2, 1);
+    add("Defocus/4096x2160/d128/fast/threads2", 4096, 2160, defocus(128, "fast", false), 2, 1);
+    add("Defocus/4096x2160/d128/fast+occlusion/threads2", 4096, 2160, defocus(128, "fast", true), 2, 1);
     // A shot mostly in focus: the nearest sixth of the depths blurs up to 128 px, the rest is
     // sharp. What the per-cell reach saves: sharp tiles neither pull nor stain their neighbours.
     add("Defocus/4096x2160/near128-rest-sharp/exact+occlusion/threads2", 4096, 2160,

@@ -175,7 +175,11 @@ TEST(HardCase, HdrSpikesLeaveNoResidueOutsideTheirStain) {
     // At gamma 2.2 a grey pixel's largest film value is c^3.2: 1e30 is darkened to 1e30^(1/3.2).
     const double darkened = std::pow(1e30, 1 / 3.2);
 
-    for (const Op& op : {Op{"Defocus", "type: Defocus, size: 200, antialias: false"}, Op{"MotionBlur", "type: MotionBlur, length: 200, angle: 20"},
+    // quality: fast: the spikes (highlights) keep their spans, the background goes through
+    // outlines, whose +q / -q cancel as exactly.
+    for (const Op& op : {Op{"Defocus", "type: Defocus, size: 200, antialias: false"},
+                         Op{"Defocus fast", "type: Defocus, size: 200, quality: fast"},
+                         Op{"MotionBlur", "type: MotionBlur, length: 200, angle: 20"},
                          Op{"Flare", "type: Flare, threshold: 100, length: 100, streaks: 5, glow: {size: 41, gain: 0.3}"}}) {
         const bool defocus = op.name == "Defocus";
         for (const char* id : {"out", "plain"}) {

@@ -28,11 +28,12 @@ constexpr int kWidth = 256, kHeight = 160;
 // value the frames below measure (the test prints them). Documented in docs/accuracy_vs_time.md.
 // The frames are dense with hard-edged bokeh, where PSNR is harsh: on them a 1 px shift of the
 // exact result, or stains 5% too large, already measure 20 to 24 dB.
-const std::map<std::string, double> kPsnrFloor = {{"multires", 16.5}, {"preview", 10.5}, {"levels16", 18.0}};
+const std::map<std::string, double> kPsnrFloor = {{"fast", 56.5}, {"multires", 16.5}, {"preview", 10.5}, {"levels16", 18.0}};
 
 // Defocus parameters of each level.
 const std::map<std::string, std::string> kLevel = {{"exact", ""},
                                                    {"reference", ", quality: reference"},
+                                                   {"fast", ", quality: fast"},
                                                    {"multires", ", quality: multires"},
                                                    {"preview", ", quality: preview"},
                                                    {"levels16", ", levels: 16"}};
@@ -135,7 +136,7 @@ TEST(QualityLevels, EveryLevelKeepsAFlatImageFlat) {
     TempDir dir;
     const std::string plate = dir.file("flat.exr");
     writeExr(plate, 150, 90, {"R", "G", "B", "Z"}, [](int x, int, int c) { return c == 3 ? 1.f + 9.f * float(x) / 149.f : 0.2f + 0.15f * float(c); });
-    for (const char* level : {"multires", "preview", "levels16"}) {
+    for (const char* level : {"fast", "multires", "preview", "levels16"}) {
         const ImageBuffer out = renderNode(defocusScene(plate, 110, level), "out", 0, 32);
         for (int y = 0; y < 90; ++y)
             for (int x = 0; x < 150; ++x)
@@ -154,7 +155,7 @@ TEST(QualityLevels, EnergyStainsConserveLightAtEveryLevel) {
     });
     // One constant size per render (no depth, so no occlusion layers either): 12 and 40 px take
     // preview to its 1/2 and 1/4 grids, 40 and 100 px multires.
-    for (const char* level : {"exact", "multires", "preview", "levels16"})
+    for (const char* level : {"exact", "fast", "multires", "preview", "levels16"})
         for (int size : {12, 40, 100}) {
             Scene s = sceneFromText("filmcomp: 1\nnodes:\n  - {id: plate, type: Read, file: " + plate + "}\n"
                                     "  - {id: film, type: ToFilmSpace, in: plate}\n"
@@ -168,7 +169,10 @@ TEST(QualityLevels, EnergyStainsConserveLightAtEveryLevel) {
                     a += before.data()[i * size_t(before.channels()) + size_t(c)];
                     b += after.data()[i * size_t(after.channels()) + size_t(c)];
                 }
-                EXPECT_NEAR(b, a, 1e-5 * a) << level << " at " << size << " px, channel " << c;
+                // fast's crossings are within a pixel of the stain's, so its light is within
+                // about a pixel row per stain of the sum (measured 0.8% at 12 px, 0.2% at 40 px).
+                const double tolerance = std::string(level) == "fast" ? 0.15 / size : 1e-5;
+                EXPECT_NEAR(b, a, tolerance * a) << level << " at " << size << " px, channel " << c;
             }
         }
 }
@@ -262,7 +266,7 @@ TEST(QualityLevels, CoarseLevelsReallyApproximateLargeStains) {
     TempDir dir;
     const std::string plate = testFrame(dir, "lights", false, 11);
     const ImageBuffer exact = renderNode(defocusScene(plate, 48, "exact"), "out");
-    for (const char* level : {"multires", "preview"})
+    for (const char* level : {"fast", "multires", "preview"})
         EXPECT_LT(psnr(renderNode(defocusScene(plate, 48, level), "out"), exact), 80.0) << level;
 }
 
@@ -300,7 +304,7 @@ TEST(QualityLevels, CoarseLevelsChangeNoBitWithTileSizeOrThreads) {
     const std::string plate = testFrame(dir, "lights_and_shapes", true, 23);
     // 100 px reaches the 1/4 grid of multires too (>= 96 px); preview goes there from 24 px.
     for (int diameter : {48, 100})
-        for (const char* level : {"multires", "preview"}) {
+        for (const char* level : {"fast", "multires", "preview"}) {
             const Scene s = defocusScene(plate, diameter, level);
             const ImageBuffer base = renderNode(s, "out", 1, 64);
             for (int threads : {1, 2, 4})

@@ -64,6 +64,7 @@ QUALITIES = {
     "exact": {},
     "reference": {"quality": "reference"},
     "multires": {"quality": "multires"},
+    "fast": {"quality": "fast"},
     "preview": {"quality": "preview"},
     "levels16": {"levels": 16},
     "levels32": {"levels": 32},
@@ -71,10 +72,13 @@ QUALITIES = {
 # A run is a list of jobs: (frame, occlusion, diameters, qualities). occlusion False is the paper's
 # model (all light mixes), which the quality levels approximate; True is Defocus's occlusion layers
 # (when the CLI has them), measured on a few rows to show how they change the cost.
+# levels16 / levels32 left the full run: fewer levels were never faster and only lost accuracy
+# (docs/accuracy_vs_time.md of 2026-12-13); tests/quality/ still holds levels16 to its floor.
 FULL = {"width": 2048, "height": 1080, "repeats": 3, "jobs": [
-    ("highlights", False, [16, 64, 128], list(QUALITIES)),
-    ("city", False, [16, 64, 128], list(QUALITIES)),
-    ("highlights", True, [64, 128], ["exact", "multires", "preview"]),
+    ("highlights", False, [16, 64, 128], ["exact", "reference", "fast", "multires", "preview"]),
+    ("city", False, [16, 64, 128], ["exact", "reference", "fast", "multires", "preview"]),
+    ("highlights", True, [64, 128], ["exact", "fast", "multires", "preview"]),
+    ("highlights_4k", False, [128], ["exact", "fast", "multires", "preview"]),
 ]}
 QUICK = {"width": 512, "height": 270, "repeats": 1, "jobs": [
     ("highlights", False, [16, 32], ["exact", "multires", "preview", "reference"]),
@@ -175,6 +179,9 @@ FRAMES = {
                    "of six colours; Z ramps from 1 (left) to 10 (right). The curve `[[1.3, D], [4, 0], [9.7, D]]` "
                    "is sharp a third of the way across and reaches the max diameter D at both edges, so every "
                    "stain size from 0 to D occurs."),
+    "highlights_4k": (lambda: highlight_plate(4096, 2160), depth_curve,
+                      "4096x2160, the same kind of plate as `highlights`, generated at that size (about 1600 "
+                      "lights), with its curve."),
     "city": (city_plate, lambda d: [[z, v * d / 60.0] for z, v in CITY_CURVE],
              "1280x720, the examples' synthetic night-city street (`scripts/make_example_plate.py`: 98 HDR "
              "lights, festoon bulbs in the foreground, Z 1.4 to 60 m) with `examples/defocus.yaml`'s depth "
@@ -644,6 +651,19 @@ def pick_advice(rows):
         out.append("**reference** is a test oracle only. It gives exact's image to float rounding%s at %s the speed "
                    "of exact at %d px." % (" (here the same bits)" if same else "",
                                            span("reference", "speedup_vs_exact", large, x), large))
+    if any(get(f, large, "fast") for f in frames):
+        out.append("**fast** for large defocus when the result must still look like exact. At %d px it gives a "
+                   "speed-up of %s, at %s PSNR and a bokeh IoU of %s; at %d px %s (%s). It scatters the stains "
+                   "of dim sources through their outline's edges, a cost per source that does not grow with the "
+                   "stain, and keeps exact's spans for highlights (luminance above 1), whose bokeh are what the "
+                   "eye sees. What is left is the cost that does not depend on the stain at all (finding each "
+                   "source's stain and depth edge, once per tile it reaches), and integrating the outlines' "
+                   "buffers once per tile and edge direction: curved blades and circles are flattened to at "
+                   "most 4 directions for it. It takes binary, flat stains only: antialias, profile, cats_eye "
+                   "and vectors are errors with it."
+                   % (large, span("fast", "speedup_vs_exact", large, x), span("fast", "psnr_db", large, db),
+                      span("fast", "bokeh_iou", large, iou), small, span("fast", "speedup_vs_exact", small, x),
+                      span("fast", "psnr_db", small, db)))
     out.append("**multires** for large defocus, when a few dB may go. At %d px it gives a speed-up of %s, at %s PSNR "
                "and a bokeh IoU of %s. Below 32 px it is exact, bit for bit (PSNR %s at %d px), and any speed "
                "difference there is timing noise. Its coarse bokeh have stair-stepped edges (2 px cells at 1/2, "

@@ -1021,9 +1021,10 @@ NodeType defocusNodeType() {
                            "snapped to the nearest level")};
     for (ParamSpec& spec : ScatterOp::scatterParamSpecs(
              OrdinaryInput::Normalise,
-             "exact: span scatter (default); reference: brute-force splat; fast: large stains through their "
-             "outline's edges, a cost per source that does not grow with the stain (crossings within a pixel of "
-             "exact's; binary, flat stains: no antialias, profile, cats_eye or vectors); multires: stains >= 32 px at "
+             "exact: span scatter (default); reference: brute-force splat; fast: dim sources' large stains "
+             "through their outline's edges, a cost per source that does not grow with the stain (crossings within "
+             "a pixel of exact's), highlights (luminance > 1) through exact's spans; binary, flat stains: no "
+             "antialias, profile, cats_eye or vectors (docs/kernels.md); multires: stains >= 32 px at "
              "1/2, >= 96 px at 1/4 resolution; preview: " + preview + " levels, stains >= 8 px at 1/2, >= 24 px at 1/4",
              {"fast", "multires", "preview"}))
         params.push_back(std::move(spec));

@@ -3,6 +3,7 @@
 #include <filmcomp/api.h>
 #include <filmcomp/box.h>
 
+#include <cstddef>
 #include <map>
 #include <memory>
 #include <string>
@@ -27,6 +28,29 @@ struct FILMCOMP_API ImageInfo {
     // Depth (Z) and film-space weights (film.*) are data: never colour, never grey.
     static bool isDataChannel(const std::string& name);
 };
+
+namespace detail {
+// Pixel memory: large buffers on transparent huge pages where the kernel offers them on request
+// (nodes/kernels/pixel_memory.cpp says why).
+struct FILMCOMP_API PixelMemory {
+    static constexpr size_t kAlignment = 64;  // a cache line
+    static void* allocate(size_t bytes);  // kAlignment-aligned; throws std::bad_alloc
+    static void deallocate(void* p) noexcept;
+};
+template <class T>
+struct PixelAllocator {
+    using value_type = T;
+    PixelAllocator() = default;
+    template <class U>
+    PixelAllocator(const PixelAllocator<U>&) noexcept {}
+    T* allocate(size_t n) { return static_cast<T*>(PixelMemory::allocate(n * sizeof(T))); }
+    void deallocate(T* p, size_t) noexcept { PixelMemory::deallocate(p); }
+    template <class U>
+    bool operator==(const PixelAllocator<U>&) const noexcept { return true; }
+    template <class U>
+    bool operator!=(const PixelAllocator<U>&) const noexcept { return false; }
+};
+}  // namespace detail
 
 // Interleaved float pixels over a box: value (x, y, c) is at ((y - box.y0) * width + x - box.x0)
 // * channels + c. Interleaved because film space works on all channels of a pixel together.
@@ -56,7 +80,7 @@ private:
     }
     Box2i box_;
     int channels_ = 0;
-    std::vector<float> pixels_;
+    std::vector<float, detail::PixelAllocator<float>> pixels_;
 };
 
 // An image the embedding program holds in memory and hands to a graph as a source (an InMemory

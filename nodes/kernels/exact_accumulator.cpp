@@ -5,7 +5,6 @@
 #include <cfloat>
 #include <cmath>
 #include <cstring>
-#include <new>
 #include <stdexcept>
 #include <vector>
 
@@ -13,7 +12,6 @@ namespace filmcomp::kernels {
 namespace {
 
 constexpr int kBandExponents = 17;
-constexpr std::align_val_t kCellAlignment{64};
 
 constexpr double powerOfTwo(int exponent) {
     double result = 1;
@@ -109,12 +107,28 @@ ExactAccumulator::ExactAccumulator(const Box2i& box, int channels) : box_(box), 
 }
 
 void ExactAccumulator::reset(const Box2i& box) {
+    clearUnresolved();  // on the old box's layout
     box_ = box;
-    for (Band& band : bands_) band.used = false;
     if (slopes_) shearFor(slopes_);
 }
 
+void ExactAccumulator::clearUnresolved() {
+    for (Band& band : bands_)
+        if (band.used) std::fill_n(band.cells.data(), size_t(box_.height()) * cellsPerRow(), uint64_t(0));
+    for (Band& band : bands_) band.used = false;
+    for (Sheared& s : sheared_)
+        for (ShearedBand& band : s.bands)
+            if (band.used) std::fill_n(band.cells.data(), size_t(box_.height()) * size_t(s.width) * size_t(channels_), uint64_t(0));
+    for (Sheared& s : sheared_)
+        for (ShearedBand& band : s.bands) band.used = false;
+}
+
 void ExactAccumulator::shearFor(const std::shared_ptr<const std::vector<double>>& slopes) {
+    // Only reset() (after clearUnresolved) and a box's first outline get here: every outline of a
+    // box shares one slopes table, so no sheared band is in use.
+    assert(std::none_of(sheared_.begin(), sheared_.end(), [](const Sheared& s) {
+        return std::any_of(s.bands.begin(), s.bands.end(), [](const ShearedBand& b) { return b.used; });
+    }));
     if (slopes_ != slopes) sheared_.resize(slopes->size());  // keeps the buffers' memory
     slopes_ = slopes;
     for (size_t d = 0; d < sheared_.size(); ++d) {
@@ -125,7 +139,6 @@ void ExactAccumulator::shearFor(const std::shared_ptr<const std::vector<double>>
         const int first = s.shift(box_.y0), last = s.shift(box_.y1 - 1);
         s.uMin = box_.x0 - std::max(first, last);
         s.width = box_.x1 - std::min(first, last) - s.uMin + 1;
-        for (ShearedBand& band : s.bands) band.used = false;
     }
 }
 
@@ -133,29 +146,23 @@ ExactAccumulator::ShearedBand& ExactAccumulator::shearedBand(Sheared& sheared, i
     ShearedBand& b = sheared.bands[size_t(band)];
     if (b.used) return b;
     b.used = true;
-    b.cells.sized(size_t(box_.height()) * size_t(sheared.width) * size_t(channels_));
-    b.rowTouched.assign(size_t(box_.height()), 0);
+    b.cells.zeros(size_t(box_.height()) * size_t(sheared.width) * size_t(channels_));
     b.firstRow = box_.height();
     b.iLo = sheared.width;
     b.iHi = -1;
     return b;
 }
 
-void ExactAccumulator::CellBuffer::AlignedDelete::operator()(uint64_t* p) const {
-    ::operator delete[](p, kCellAlignment);
-}
+void ExactAccumulator::CellBuffer::Free::operator()(uint64_t* p) const { detail::PixelMemory::deallocate(p); }
 
-uint64_t* ExactAccumulator::CellBuffer::sized(size_t count) {
+uint64_t* ExactAccumulator::CellBuffer::zeros(size_t count) {
     if (count > capacity_) {
-        void* memory = ::operator new[](count * sizeof(uint64_t), kCellAlignment);
-        cells_.reset(static_cast<uint64_t*>(memory));
+        cells_.reset();  // before the new one: peak memory
+        capacity_ = 0;
+        cells_.reset(static_cast<uint64_t*>(detail::PixelMemory::allocate(count * sizeof(uint64_t))));
+        std::fill_n(cells_.get(), count, uint64_t(0));
         capacity_ = count;
     }
-    return cells_.get();
-}
-
-uint64_t* ExactAccumulator::CellBuffer::zeroed(size_t count) {
-    std::fill_n(sized(count), count, uint64_t(0));
     return cells_.get();
 }
 
@@ -163,7 +170,7 @@ uint64_t* ExactAccumulator::bandCells(int band) {
     Band& b = bands_[size_t(band)];
     if (b.used) return b.cells.data();
     b.used = true;
-    return b.cells.zeroed(size_t(box_.height()) * cellsPerRow());
+    return b.cells.zeros(size_t(box_.height()) * cellsPerRow());
 }
 
 template <int kFixedChannels>
@@ -351,14 +358,7 @@ void ExactAccumulator::splatEdgesOfBand(int cx, int cy, const StainOutline& outl
         b.iHi = std::max(b.iHi, i);
         b.firstRow = std::min(b.firstRow, y0 - box_.y0);
         const size_t rowCells = size_t(s.width) * size_t(channels);
-        const auto cell = [&](int row) {
-            uint64_t* r = b.cells.data() + size_t(row) * rowCells;
-            if (!b.rowTouched[size_t(row)]) {
-                std::fill_n(r, rowCells, uint64_t(0));
-                b.rowTouched[size_t(row)] = 1;
-            }
-            return r + size_t(i) * size_t(channels);
-        };
+        const auto cell = [&](int row) { return b.cells.data() + size_t(row) * rowCells + size_t(i) * size_t(channels); };
         add(cell(y0 - box_.y0), q, e.sign);
         if (y1 < box_.y1) add(cell(y1 - box_.y0), q, -e.sign);
     }
@@ -375,22 +375,26 @@ void ExactAccumulator::foldSheared() {
             band.used = false;
             uint64_t* rows = bandCells(b);
             // Columns no edge landed in stay 0 all the way down.
-            const size_t lo = size_t(band.iLo), hi = size_t(band.iHi) + 1;
+            const int lo = band.iLo, hi = band.iHi + 1;
             running.assign(size_t(s.width) * channels, 0);
             for (int y = band.firstRow; y < box_.height(); ++y) {
-                if (band.rowTouched[size_t(y)]) {
-                    const uint64_t* in = band.cells.data() + size_t(y) * size_t(s.width) * channels;
-                    for (size_t k = lo * channels; k < hi * channels; ++k) running[k] += in[k];
+                uint64_t* in = band.cells.data() + size_t(y) * size_t(s.width) * channels;
+                for (size_t k = size_t(lo) * channels; k < size_t(hi) * channels; ++k) {
+                    running[k] += in[k];
+                    in[k] = 0;  // read once: the buffer is all zeros again for the next tile
                 }
                 uint64_t* out = rows + size_t(y) * rowCells;
-                // Column u = uMin + i lands at x - x0 = i + toBox; clamped, left of the box is its
-                // first column and right of it the spare last cell, which resolve never reads.
+                // Column u = uMin + i lands at x - x0 = i + toBox. Left of the box a span starts at
+                // its first column; right of it (the spare last cell) nothing is read. Integer sums:
+                // adding the left ones first changes no bit.
                 const int toBox = s.uMin + s.shift(box_.y0 + y) - box_.x0;
-                for (size_t i = lo; i < hi; ++i) {
-                    const uint64_t* r = running.data() + i * channels;
-                    uint64_t* o = out + size_t(std::clamp(int(i) + toBox, 0, width)) * channels;
-                    for (size_t c = 0; c < channels; ++c) o[c] += r[c];
-                }
+                const int inside = std::clamp(1 - toBox, lo, hi), right = std::clamp(width - toBox, inside, hi);
+                for (int i = lo; i < inside; ++i)
+                    for (size_t c = 0; c < channels; ++c) out[c] += running[size_t(i) * channels + c];
+                if (right == inside) continue;
+                const uint64_t* r = running.data() + size_t(inside) * channels;
+                uint64_t* o = out + size_t(inside + toBox) * channels;
+                for (size_t k = 0; k < size_t(right - inside) * channels; ++k) o[k] += r[k];
             }
         }
 }
@@ -406,7 +410,7 @@ void ExactAccumulator::resolve(float* out, size_t pixelStride, size_t rowStride)
         // Ascending band order, fixed, so the double rounding is the same in every tile.
         for (int b = 0; b < kBands; ++b) {
             if (!bands_[size_t(b)].used) continue;
-            const uint64_t* cells = bands_[size_t(b)].cells.data() + size_t(y) * rowCells;
+            uint64_t* cells = bands_[size_t(b)].cells.data() + size_t(y) * rowCells;
             const double unit = kScales.unit[b];
             std::fill(running.begin(), running.end(), uint64_t(0));
             for (size_t i = 0; i < width * channels; i += channels)
@@ -414,6 +418,7 @@ void ExactAccumulator::resolve(float* out, size_t pixelStride, size_t rowStride)
                     running[c] += cells[i + c];
                     sum[i + c] += double(int64_t(running[c])) * unit;
                 }
+            std::fill_n(cells, rowCells, uint64_t(0));  // read: all zeros again for the next tile
         }
         float* row = out + size_t(y) * rowStride;
         for (size_t x = 0; x < width; ++x)
@@ -421,6 +426,7 @@ void ExactAccumulator::resolve(float* out, size_t pixelStride, size_t rowStride)
                 row[x * pixelStride + c] = float(std::clamp(sum[x * channels + c],
                                                             -double(FLT_MAX), double(FLT_MAX)));
     }
+    for (Band& band : bands_) band.used = false;
 }
 
 }  // namespace filmcomp::kernels

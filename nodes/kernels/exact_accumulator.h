@@ -33,11 +33,15 @@
 //
 // Memory. A band's buffer ([row][x][channel], channels of a cell contiguous, width + 1 cells
 // per row for the -q of spans ending at the right edge) is allocated only when a value of that
-// band arrives in the current tile: most tiles use 1 to 3 bands. reset() keeps the memory.
+// band arrives in the current tile: most tiles use 1 to 3 bands. reset() keeps the memory, and
+// every buffer is all zeros between tiles: resolve() clears each cell as it reads it, so a
+// tile's buffers need no zero-filling pass of their own (they are the size of the tile, and
+// that pass cost as much as reading them). reset() clears what a tile abandoned unresolved.
 //
 // Not thread-safe: one accumulator per tile and thread; a scatter without races gives each
 // output tile its own accumulator.
 #include <filmcomp/box.h>
+#include <filmcomp/image.h>
 
 #include "nodes/kernels/stain.h"
 #include "nodes/kernels/stain_outline.h"
@@ -108,28 +112,27 @@ public:
 
 private:
     // Cell storage on 64-byte boundaries, so a 4-channel cell (32 bytes) never straddles a
-    // cache line. Grows, never shrinks: reset() and the next tile reuse it.
+    // cache line, and on huge pages when large (PixelMemory). Grows, never shrinks: reset() and
+    // the next tile reuse it. Its cells are all 0 except while a tile uses them (see Memory above).
     class CellBuffer {
     public:
-        uint64_t* zeroed(size_t count);  // the first `count` cells, set to 0
-        uint64_t* sized(size_t count);   // room for `count` cells, left as they are
+        uint64_t* zeros(size_t count);  // room for `count` cells, all 0: zero-filled only when it grows
         uint64_t* data() { return cells_.get(); }
-        const uint64_t* data() const { return cells_.get(); }
 
     private:
-        struct AlignedDelete {
+        struct Free {
             void operator()(uint64_t* p) const;
         };
-        std::unique_ptr<uint64_t[], AlignedDelete> cells_;
+        std::unique_ptr<uint64_t[], Free> cells_;
         size_t capacity_ = 0;
     };
     struct Band {
-        CellBuffer cells;  // only meaningful while `used`
-        bool used = false;
+        CellBuffer cells;
+        bool used = false;  // by this tile, not resolved yet
     };
 
     size_t cellsPerRow() const { return (size_t(box_.width()) + 1) * size_t(channels_); }
-    uint64_t* bandCells(int band);  // allocates and zeroes the band for this tile on first use
+    uint64_t* bandCells(int band);  // the band's cells for this tile, allocated on first use
     // quantise() without a 2 KiB return copy; kFixedChannels > 0 unrolls it for the hot path.
     template <int kFixedChannels>
     void quantiseInto(const float* values, float weight, Quantised& out) const;
@@ -145,13 +148,12 @@ private:
     // reach from left of the box to right of it in every row; an edge beyond them is clamped to
     // the first or last (it lies left of the box, starting its spans at the box's left edge, or
     // right of it, where nothing is kept).
-    // One band of it. A row is zeroed when an edge first lands in it, and resolve() integrates
-    // only from the first such row on and over the columns edges landed in: a tile's layer or
-    // band that few sources reach costs little.
+    // One band of it. resolve() integrates it only from the first row and over the columns
+    // edges landed in, clearing them as it goes: a tile's layer or band that few sources reach
+    // costs little.
     struct ShearedBand {
         CellBuffer cells;
-        bool used = false;
-        std::vector<uint8_t> rowTouched;
+        bool used = false;                   // by this tile, not folded yet
         int firstRow = 0, iLo = 0, iHi = 0;  // rows and columns (u - uMin) edges landed in
     };
     struct Sheared {
@@ -172,7 +174,8 @@ private:
     template <int kFixedChannels>
     void splatEdgesOfBand(int cx, int cy, const StainOutline& outline, const uint64_t* q, int band, int runtimeChannels);
     void shearFor(const std::shared_ptr<const std::vector<double>>& slopes);  // sets up sheared_ for box_
-    void foldSheared();  // adds every sheared buffer, integrated, into the band rows
+    void foldSheared();  // adds every sheared buffer, integrated, into the band rows, and clears them
+    void clearUnresolved();  // zeroes the buffers a tile left (an exception between splat and resolve)
 
     Box2i box_;
     int channels_ = 0;

@@ -167,6 +167,46 @@ TEST(StainOutline, SameBitsForAnyTilingAndOrder) {
     }
 }
 
+// An accumulator is reused from tile to tile (one per thread), its buffers cleared as resolve()
+// reads them: each tile must come out as from a new one, after a tile that was abandoned
+// before its resolve() (an exception) too, and across boxes of other sizes.
+TEST(StainOutline, AReusedAccumulatorGivesWhatANewOneGives) {
+    const Box2i frame{-20, -9, 70, 61};
+    const TestImage image = randomImage(frame, 3, 5);
+    const ApertureOutline shape = ApertureOutline::fromBezier(polygonAperture(6, 15, 0.2), kFlatness, 4);
+    const StainOutline outline = shape.at(37, false);
+    const Stain stain = rasterizeStain(ApertureShape::fromBezier(polygonAperture(6, 15, 0.2)), 11);
+    const auto scatter = [&](ExactAccumulator& acc) {
+        for (int y = frame.y0; y < frame.y1; ++y)
+            for (int x = frame.x0; x < frame.x1; ++x) {
+                if ((x + y) % 3 == 0) acc.splat(x, y, stain, image.pixel(x, y));
+                else acc.splatOutline(x, y, outline, image.pixel(x, y));
+            }
+    };
+    const auto resolved = [](ExactAccumulator& acc) {
+        std::vector<float> out(size_t(acc.box().area()) * 3);
+        acc.resolve(out.data(), 3, size_t(acc.box().width()) * 3);
+        return out;
+    };
+    ExactAccumulator reused(frame, 3);
+    scatter(reused);  // abandoned: no resolve
+    for (const Box2i& tile : {Box2i{0, 0, 32, 32}, Box2i{-20, -9, 12, 23}, Box2i{0, 0, 32, 32}, Box2i{40, 30, 70, 61},
+                              Box2i{-20, -9, 70, 61}, Box2i{5, 7, 13, 9}}) {
+        reused.reset(tile);
+        scatter(reused);
+        ExactAccumulator fresh(tile, 3);
+        scatter(fresh);
+        EXPECT_EQ(resolved(reused), resolved(fresh)) << tile.x0 << ", " << tile.y0;
+    }
+    reused.reset({0, 0, 32, 32});
+    scatter(reused);
+    reused.reset({-3, -3, 40, 40});  // the last tile abandoned too
+    scatter(reused);
+    ExactAccumulator fresh({-3, -3, 40, 40}, 3);
+    scatter(fresh);
+    EXPECT_EQ(resolved(reused), resolved(fresh));
+}
+
 TEST(StainOutline, AHugeValueLeavesNothingOutsideItsStain) {
     const ApertureOutline hexagon = ApertureOutline::fromBezier(polygonAperture(6, 0, 0), kFlatness, 64);
     const StainOutline stain = hexagon.at(40, false);

@@ -6,6 +6,15 @@
 #include <cstring>
 #include <new>
 
+// Under AddressSanitizer an impossible allocation aborts the process unless the allocator may
+// return null; these tests expect std::bad_alloc, as a normal build gives (tests/cli_harness.h
+// asks the same for the commands it starts).
+#if defined(__SANITIZE_ADDRESS__)
+extern "C" __attribute__((visibility("default"))) const char* __asan_default_options() {
+    return "allocator_may_return_null=1";
+}
+#endif
+
 namespace filmcomp {
 namespace {
 
@@ -23,9 +32,13 @@ TEST(PixelMemory, BlocksAreAlignedAndWholeAtEverySize) {
         void* p = PixelMemory::allocate(bytes);
         ASSERT_NE(p, nullptr);
         EXPECT_TRUE(alignedTo(p, PixelMemory::kAlignment));
-        if (bytes >= kHugePage) EXPECT_TRUE(alignedTo(p, kHugePage));
+        if (bytes >= kHugePage) {
+            EXPECT_TRUE(alignedTo(p, kHugePage));
+        }
         std::memset(p, 0xAB, bytes);
-        if (bytes > 0) EXPECT_EQ(static_cast<unsigned char*>(p)[bytes - 1], 0xAB);
+        if (bytes > 0) {
+            EXPECT_EQ(static_cast<unsigned char*>(p)[bytes - 1], 0xAB);
+        }
         PixelMemory::deallocate(p);
     }
 }

@@ -34,9 +34,9 @@
 // Memory. A band's buffer ([row][x][channel], channels of a cell contiguous, width + 1 cells
 // per row for the -q of spans ending at the right edge) is allocated only when a value of that
 // band arrives in the current tile: most tiles use 1 to 3 bands. reset() keeps the memory, and
-// every buffer is all zeros between tiles: resolve() clears each cell as it reads it, so a
-// tile's buffers need no zero-filling pass of their own (they are the size of the tile, and
-// that pass cost as much as reading them). reset() clears what a tile abandoned unresolved.
+// every buffer is all zeros between tiles: resolve() clears each cell as it reads it (the cell
+// is in cache then), so a tile's buffers need no zero-filling pass of their own, which wrote the
+// whole tile's cells once more. reset() clears what a tile abandoned unresolved.
 //
 // Not thread-safe: one accumulator per tile and thread; a scatter without races gives each
 // output tile its own accumulator.

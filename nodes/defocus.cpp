@@ -414,6 +414,13 @@ public:
             const kernels::StainOutline& o = (flip ? flippedOutlines : outlines)[size_t(level)];
             return o.edges.empty() ? nullptr : &o;
         }
+        // The smallest level scattered through its outline (levels beyond it are larger, and
+        // outlines pay from a size on); bank.levels() when none is.
+        int firstOutlinedLevel() const {
+            int level = 0;
+            while (level < bank.levels() && !outlineOf(level, false)) ++level;
+            return level;
+        }
     };
 
     // The stain set of this aperture at `diameter`, from the few kept across renders: the frames of
@@ -543,13 +550,9 @@ public:
         p.bank = &p.stainSets[0]->bank;
         if (fast_) {
             ctx.note(fastNote(*p.stainSets[0]));
-            const auto hasOutline = [](const StainSet& set) {
-                for (int level = 0; level < set.bank.levels(); ++level)
-                    if (set.outlineOf(level, false)) return true;
-                return false;
-            };
             for (const DefocusPlan::StainSets* sets : passSets(p))
-                for (const auto& set : *sets) p.outlines = p.outlines || (set && hasOutline(*set));
+                for (const auto& set : *sets)
+                    p.outlines = p.outlines || (set && set->firstOutlinedLevel() < set->bank.levels());
         }
         if (catsEye_ > 0) p.catsEye = std::make_shared<CatsEyeStains>(catsEye_, src.format);
         // Coarse stains land on a cell up to 2^shift px from their source and are read back
@@ -662,8 +665,7 @@ private:
     std::string fastNote(const StainSet& set) const {
         std::ostringstream os;
         os << std::setprecision(3) << "quality fast: ";
-        int level = 0;
-        while (level < set.bank.levels() && !set.outlineOf(level, false)) ++level;
+        const int level = set.firstOutlinedLevel();
         if (level == set.bank.levels()) os << "every stain is small enough for its spans";
         else
             os << "stains from " << set.bank.diameter(level) << " px through their outline (" << outline_.slopes().size()

@@ -113,14 +113,15 @@ void ExactAccumulator::reset(const Box2i& box) {
 }
 
 void ExactAccumulator::clearUnresolved() {
-    for (Band& band : bands_)
+    for (Band& band : bands_) {
         if (band.used) std::fill_n(band.cells.data(), size_t(box_.height()) * cellsPerRow(), uint64_t(0));
-    for (Band& band : bands_) band.used = false;
+        band.used = false;
+    }
     for (Sheared& s : sheared_)
-        for (ShearedBand& band : s.bands)
+        for (ShearedBand& band : s.bands) {
             if (band.used) std::fill_n(band.cells.data(), size_t(box_.height()) * size_t(s.width) * size_t(channels_), uint64_t(0));
-    for (Sheared& s : sheared_)
-        for (ShearedBand& band : s.bands) band.used = false;
+            band.used = false;
+        }
 }
 
 void ExactAccumulator::shearFor(const std::shared_ptr<const std::vector<double>>& slopes) {

@@ -157,6 +157,9 @@ struct Engine::Impl {
     // failed render) is given back then.
     struct Request {
         struct Pin {
+            // Dropped (atomically: other threads of the request read it) once the request has
+            // made every use it counted, so that the cache alone decides how long the tile stays:
+            // held here to the render's end, every tile of a frame outlived its eviction.
             std::shared_ptr<CacheEntry> entry;
             std::atomic<long> uses{0};
             std::vector<TileKey> inputs;  // the input tiles the demand pass pinned to compute it
@@ -424,9 +427,10 @@ struct Engine::Impl {
     TilePtr fetch(Request& r, int n, int tx, int ty) {
         const TileKey k = key(n, tx, ty);
         auto it = r.pins.find(k);
-        if (it == r.pins.end()) {
-            // Not demanded (cannot happen while inputRegion() and compute() agree): pinned just
-            // for this use, and given back however the fetch ends.
+        const std::shared_ptr<CacheEntry> demanded = it == r.pins.end() ? nullptr : std::atomic_load(&it->second.entry);
+        if (!demanded) {
+            // Not demanded, or past the uses counted (cannot happen while inputRegion() and
+            // compute() agree): pinned just for this use, and given back however the fetch ends.
             struct JustThisUse {
                 TileCache& cache;
                 const TileKey& key;
@@ -435,7 +439,7 @@ struct Engine::Impl {
             } use{cache, k, cache.pin(k, 1)};
             return fetchEntry(r, n, tx, ty, *use.entry, nullptr);
         }
-        return fetchEntry(r, n, tx, ty, *it->second.entry, &it->second);
+        return fetchEntry(r, n, tx, ty, *demanded, &it->second);
     }
 
     TilePtr fetchEntry(Request& r, int n, int tx, int ty, CacheEntry& e, Request::Pin* pin) {
@@ -460,13 +464,17 @@ struct Engine::Impl {
             auto it = r.pins.find(k);
             if (it == r.pins.end()) continue;
             Request::Pin& pin = it->second;
+            // Loaded before this use is given back: the thread giving back the last one drops it.
+            const std::shared_ptr<CacheEntry> entry = std::atomic_load(&pin.entry);
             const long before = pin.uses.fetch_sub(1);
             if (before <= 0) {
                 pin.uses.fetch_add(1);  // more fetches than demanded: nothing of ours to give back
                 continue;
             }
-            cache.unpin(k, pin.entry, 1);
-            if (before == 1 && !pin.computedHere.load()) keys.insert(keys.end(), pin.inputs.begin(), pin.inputs.end());
+            cache.unpin(k, entry, 1);
+            if (before > 1) continue;
+            std::atomic_store(&pin.entry, std::shared_ptr<CacheEntry>());
+            if (!pin.computedHere.load()) keys.insert(keys.end(), pin.inputs.begin(), pin.inputs.end());
         }
     }
 

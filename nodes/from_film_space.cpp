@@ -60,7 +60,11 @@ public:
         const std::vector<int>& colours = roles.colours;
         // Every colour's value / film.L of the tile first, then F^-1 of them all in one call (a
         // gamma curve's is vectorised), then the pixels.
-        std::vector<double> curved(pixels * colours.size());
+        // Per thread, kept across tiles: a fresh 0.4 MB a tile was page faults, not arithmetic.
+        // Taken only after the input is gathered: a thread waiting for its inputs may compute
+        // another tile of this node meanwhile, but nothing from here on waits.
+        thread_local std::vector<double> curved;
+        curved.resize(std::max(curved.size(), pixels * colours.size()));
         auto ratio = [&](const float* s, int c) {
             const double weight = s[lum];
             // Nothing but black (or no light at all) arrived: black, never 0/0. Below the smallest
@@ -70,7 +74,7 @@ public:
         for (size_t i = 0; i < pixels; ++i)
             for (size_t k = 0; k < colours.size(); ++k)
                 curved[i * colours.size() + k] = ratio(src.data() + i * size_t(nin), colours[k]);
-        roles.curve.invertMany(curved.data(), curved.data(), curved.size());
+        roles.curve.invertMany(curved.data(), curved.data(), pixels * colours.size());
         for (size_t i = 0; i < pixels; ++i) {
             const float* s = src.data() + i * size_t(nin);
             float* d = out.data() + i * size_t(nin - 1);

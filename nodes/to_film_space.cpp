@@ -84,11 +84,17 @@ public:
         const size_t pixels = out.pixelCount();
         // F of the tile's colours in one call: a half file's values from the table, the others
         // through the curve's batch path (a gamma's is vectorised). Most of this node's time.
-        std::vector<double> colours(pixels * 3), curves(pixels * 3);
+        // Per thread, kept across tiles: two fresh 0.4 MB buffers a tile were page faults, not
+        // arithmetic (docs/benchmarks.md). Taken only after the input is gathered: a thread
+        // waiting for its inputs may compute another tile of this node meanwhile, but nothing
+        // from here on waits.
+        thread_local std::vector<double> colours, curves;
+        colours.resize(std::max(colours.size(), pixels * 3));
+        curves.resize(colours.size());
         for (size_t i = 0; i < pixels; ++i)
             for (int k = 0; k < 3; ++k)
                 colours[i * 3 + size_t(k)] = sanitiser.finite(src.data()[i * size_t(nin) + size_t(rgbIndex[k])]);
-        curveOnHalfs_.applyMany(colours.data(), curves.data(), colours.size());
+        curveOnHalfs_.applyMany(colours.data(), curves.data(), pixels * 3);
         for (size_t i = 0; i < pixels; ++i) {
             const float* s = src.data() + i * size_t(nin);
             float* d = out.data() + i * size_t(nin + 1);

@@ -3,10 +3,16 @@
 
 #include <filmcomp/graph.h>
 
+#include <malloc.h>
+
+#include <algorithm>
+#include <atomic>
+
 using namespace filmcomp;
 using filmcomp::testing::renderNode;
 using filmcomp::testing::sameBits;
 using filmcomp::testing::sceneFromText;
+using filmcomp::testing::TempDir;
 
 namespace {
 
@@ -227,6 +233,45 @@ nodes:
     engine.render("src");
     const long long kept = 16 - engine.stats().nodes.at("src").tiles;
     EXPECT_EQ(held, size_t(kept) * tileBytes);
+}
+
+// A tile's memory goes when its last consumer is done and the cache lets it go, not when the
+// render ends: streamed to a file with no cache, a chain holds a few bands of tiles at a time,
+// never its frames (each request's demand pins once kept every tile it computed to the end).
+TEST(Engine, TilesGoWhenTheCacheLetsThemGoNotWhenTheRenderEnds) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "AddressSanitizer's allocator keeps freed blocks in quarantine";
+#else
+    TempDir dir;
+    const std::string out = dir.file("chain.exr");
+    Scene s = sceneFromText(R"(filmcomp: 1
+nodes:
+  - {id: src, type: Checkerboard, size: [512, 8192], square: 16}
+  - {id: a, type: Grade, in: src, gain: 2}
+  - {id: b, type: Grade, in: a, offset: 0.1}
+  - {id: out, type: Write, in: b, file: )" + out + R"(, bits: half, compression: none}
+)");
+    RenderOptions o;
+    o.tileSize = 64;
+    o.threads = 2;
+    o.cache = std::make_shared<Cache>(0);
+    const auto heapInUse = [] {
+        const struct mallinfo2 m = mallinfo2();
+        return m.uordblks + m.hblkhd;
+    };
+    const size_t before = heapInUse();
+    std::atomic<size_t> peak{0};
+    o.progress = [&](double) {
+        const size_t now = heapInUse();
+        size_t seen = peak.load();
+        while (now > seen && !peak.compare_exchange_weak(seen, now)) {
+        }
+    };
+    Engine(s.graph, o).renderOutputs();
+    const size_t frame = size_t(512) * 8192 * 4 * sizeof(float);  // 64 MiB a node
+    // Held to the end, the three nodes' tiles would be three frames.
+    EXPECT_LT(peak.load() - std::min(before, peak.load()), frame / 2);
+#endif
 }
 
 }  // namespace

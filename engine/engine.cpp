@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <deque>
 #include <chrono>
 #include <climits>
 #include <ctime>
@@ -607,6 +608,15 @@ public:
         return out;
     }
 
+    const ImageBuffer& inputTile(size_t slot) override {
+        const int src = checked(slot);
+        // The input's tile of this cell is this tile exactly where both are cut on one grid and
+        // their data windows agree here; it is held (and released) like any input tile.
+        if (engine_.tileEdge(src) == engine_.tileEdge(node_) && engine_.tileBox(src, tx_, ty_) == tile_)
+            return *hold(src, {tx_, ty_});
+        return gathered_.emplace_back(input(slot, tile_));
+    }
+
     ImageBuffer& output() override {
         if (!output_) output_.emplace(tile_, int(outputInfo().channels.size()));
         return *output_;
@@ -659,6 +669,7 @@ private:
     int node_, tx_, ty_;
     Box2i tile_;
     std::optional<ImageBuffer> output_;
+    std::deque<ImageBuffer> gathered_;  // inputTile()'s copies, where it cannot share
     TilePtr forwarded_;
     bool passedThrough_ = false;
     std::mutex mutex_;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <optional>
 #include <stdexcept>
 
@@ -79,6 +80,10 @@ public:
     const ImageInfo& inputInfo(size_t slot) const override { return outer_.inputInfo(slot); }
     const ImageInfo& outputInfo() const override { return opInfo_; }
     ImageBuffer input(size_t slot, const Box2i& region) override { return outer_.input(slot, region); }
+    const ImageBuffer& inputTile(size_t slot) override {
+        if (tile_ == outer_.tile()) return outer_.inputTile(slot);
+        return gathered_.emplace_back(outer_.input(slot, tile_));
+    }
     ImageBuffer& output() override { return output_; }
     // The op's contract guarantees the input has the op's channels and data window.
     void forwardInput(size_t slot) override { output_ = outer_.input(slot, tile_); }
@@ -90,6 +95,7 @@ private:
     const ImageInfo& opInfo_;
     Box2i tile_;
     ImageBuffer output_;
+    std::deque<ImageBuffer> gathered_;  // inputTile()'s, for a tile cut to the op's data window
 };
 
 class MaskedOp final : public Node {

@@ -41,7 +41,7 @@ PlanPtr ByAlphaNode::prepare(PrepareContext& ctx) const {
 
 void ByAlphaNode::compute(TileContext& ctx, const Plan& plan) const {
     ImageBuffer& out = ctx.output();
-    out.copyFrom(ctx.input(0, ctx.tile()));
+    out.copyFrom(ctx.inputTile(0));
     scale_(out, planAs<ScaledChannels>(plan).channels);
 }
 

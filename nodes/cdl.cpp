@@ -75,7 +75,7 @@ public:
     void compute(TileContext& ctx, const Plan& plan) const override {
         const RgbaIndices& at = indices(plan);
         ImageBuffer& out = ctx.output();
-        out.copyFrom(ctx.input(0, ctx.tile()));
+        out.copyFrom(ctx.inputTile(0));
         transform_.apply(out, ColorChannels{{at.index[0], at.index[1], at.index[2]}, -1});
     }
 

@@ -84,8 +84,8 @@ public:
     }
 
     void compute(TileContext& ctx, const Plan& /*plan*/) const override {
-        const ImageBuffer a = ctx.input(0, ctx.tile());
-        const ImageBuffer b = ctx.input(1, ctx.tile());
+        const ImageBuffer& a = ctx.inputTile(0);
+        const ImageBuffer& b = ctx.inputTile(1);
         ImageBuffer& out = ctx.output();
         const size_t ca = size_t(ctx.inputInfo(0).channelIndex(a_.name));
         const size_t cb = size_t(ctx.inputInfo(1).channelIndex(b_.name));

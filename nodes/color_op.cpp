@@ -29,7 +29,7 @@ void ColorOpNode::compute(TileContext& ctx, const Plan& plan) const {
         return;
     }
     ImageBuffer& out = ctx.output();
-    out.copyFrom(ctx.input(0, ctx.tile()));
+    out.copyFrom(ctx.inputTile(0));
     transform.apply(out, channels);
 }
 

@@ -58,12 +58,12 @@ public:
             if (copied != to_.end()) sources.push_back({1, infoFrom.channelIndex(from_[size_t(copied - to_.begin())])});
             else sources.push_back({0, infoIn.channelIndex(c)});
         }
-        const ImageBuffer inputs[2] = {ctx.input(0, ctx.tile()), ctx.input(1, ctx.tile())};
+        const ImageBuffer* inputs[2] = {&ctx.inputTile(0), &ctx.inputTile(1)};
         ImageBuffer& out = ctx.output();
         const size_t n = sources.size();
         for (size_t i = 0; i < out.pixelCount(); ++i)
             for (size_t c = 0; c < n; ++c) {
-                const ImageBuffer& src = inputs[sources[c].input];
+                const ImageBuffer& src = *inputs[sources[c].input];
                 out.data()[i * n + c] = src.data()[i * size_t(src.channels()) + size_t(sources[c].channel)];
             }
     }

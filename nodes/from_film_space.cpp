@@ -54,7 +54,7 @@ public:
         const std::vector<int>& role = roles.role;
         const int lum = roles.luminance;
         const int nin = int(role.size());
-        const ImageBuffer src = ctx.input(0, ctx.tile());
+        const ImageBuffer& src = ctx.inputTile(0);
         ImageBuffer& out = ctx.output();
         const size_t pixels = out.pixelCount();
         const std::vector<int>& colours = roles.colours;

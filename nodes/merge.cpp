@@ -49,7 +49,7 @@ public:
         const std::optional<ColorTransform>& bToA = planAs<Conversion>(plan).bToA;
         const ImageInfo& infoA = ctx.inputInfo(0);
         const ImageInfo& infoB = ctx.inputInfo(1);
-        const ImageBuffer a = ctx.input(0, ctx.tile());
+        const ImageBuffer& a = ctx.inputTile(0);
         ImageBuffer b = ctx.input(1, ctx.tile());
         if (bToA) bToA->apply(b, ColorChannels::of(infoB));
         ImageBuffer& out = ctx.output();

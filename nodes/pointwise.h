@@ -13,7 +13,7 @@ namespace filmcomp::nodes {
 // channels of one pixel.
 template <class PixelFn>
 void computePointwise(TileContext& ctx, PixelFn f) {
-    const ImageBuffer in = ctx.input(0, ctx.tile());
+    const ImageBuffer& in = ctx.inputTile(0);
     ImageBuffer& out = ctx.output();
     const int nch = out.channels();
     const size_t count = out.pixelCount();

@@ -50,7 +50,7 @@ public:
 
     void compute(TileContext& ctx, const Plan& plan) const override {
         const std::vector<int>& index = planAs<Indices>(plan).of;
-        const ImageBuffer in = ctx.input(0, ctx.tile());
+        const ImageBuffer& in = ctx.inputTile(0);
         ImageBuffer& out = ctx.output();
         const size_t nin = size_t(in.channels()), nout = sources_.size();
         for (size_t i = 0; i < out.pixelCount(); ++i)

@@ -76,7 +76,7 @@ public:
         const int rgbIndex[3] = {rgb.r, rgb.g, rgb.b};
         const int alpha = in.channelIndex("A");
         const int nin = int(in.channels.size());
-        const ImageBuffer src = ctx.input(0, ctx.tile());
+        const ImageBuffer& src = ctx.inputTile(0);
         ImageBuffer& out = ctx.output();
         // Inputs are sanitised here, at the door of film space, so every op downstream sees finite
         // values (Inf is then limited like any other highlight).

@@ -155,6 +155,10 @@ public:
     virtual const ImageInfo& outputInfo() const = 0;
     // Input pixels over `region`, which must lie within inputRegion(slot, tile()).
     virtual ImageBuffer input(size_t slot, const Box2i& region) = 0;
+    // Input pixels over tile(), as input(slot, tile()) gives them, but without a copy where the
+    // input is cut on this node's grid: its cached tile itself, read-only. Valid while the
+    // context lives. Pointwise nodes read their input this way.
+    virtual const ImageBuffer& inputTile(size_t slot) = 0;
     // The output buffer (tile() x output channels, zero-filled on first call).
     virtual ImageBuffer& output() = 0;
     // Deliver the input's tile unchanged instead of computing: counted as a skipped tile. Needs the

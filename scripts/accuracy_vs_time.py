@@ -41,6 +41,7 @@ tests/scripts/test_accuracy_vs_time.py uses it.
 import argparse
 import csv
 import datetime
+import functools
 import json
 import math
 import os
@@ -306,8 +307,10 @@ def machine():
     return cpu_model(platform.processor() or "unknown CPU"), cores()
 
 
+@functools.lru_cache(maxsize=None)
 def revision():
-    """The source revision the run measured (git describe; '-dirty' with uncommitted changes)."""
+    """The source revision the run measured (git describe; '-dirty' with uncommitted changes).
+    Taken when the run starts (main), before the run's own CSV and PNG make the tree dirty."""
     try:
         out = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"], stdout=subprocess.PIPE,
                              stderr=subprocess.DEVNULL, text=True)
@@ -795,6 +798,7 @@ def write_md(path, rows, cfg, threads, tile_size, repeats, elapsed, loads, quick
 
 
 def main():
+    revision()
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="a 512x270 frame, diameters 16 and 32, four qualities")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"), help="folder for the CSV, PNG and MD (default docs/)")

@@ -13,10 +13,10 @@
 
 #include <algorithm>
 #include <atomic>
-#include <deque>
 #include <chrono>
 #include <climits>
 #include <ctime>
+#include <deque>
 #include <map>
 #include <cmath>
 #include <mutex>

@@ -3,7 +3,9 @@
 
 #include <filmcomp/graph.h>
 
+#if defined(__GLIBC__)
 #include <malloc.h>
+#endif
 
 #include <algorithm>
 #include <atomic>
@@ -239,8 +241,8 @@ nodes:
 // render ends: streamed to a file with no cache, a chain holds a few bands of tiles at a time,
 // never its frames (each request's demand pins once kept every tile it computed to the end).
 TEST(Engine, TilesGoWhenTheCacheLetsThemGoNotWhenTheRenderEnds) {
-#if defined(__SANITIZE_ADDRESS__)
-    GTEST_SKIP() << "AddressSanitizer's allocator keeps freed blocks in quarantine";
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || !defined(__GLIBC__)
+    GTEST_SKIP() << "needs glibc's own allocator (mallinfo2); a sanitizer's keeps freed blocks in quarantine";
 #else
     TempDir dir;
     const std::string out = dir.file("chain.exr");

@@ -107,7 +107,12 @@ constexpr double kExpSeries[] = {1.0 / 87178291200.0, 1.0 / 6227020800.0, 1.0 / 
                                  0.5,                 1.0,                1.0};
 
 // The vectorised body: no branch, no call. Flags (in `special`) the values it cannot take.
+// Not cloned under ThreadSanitizer: it instruments the resolver that picks a clone, and the
+// loader runs that before TSan's runtime is up, so every TSan binary crashed at start-up. A TSan
+// build checks threads, not the AVX2 path.
+#if !defined(__SANITIZE_THREAD__)
 __attribute__((target_clones("avx2", "default")))
+#endif
 void signedPowersBody(const double* x, double* out, uint8_t* special, size_t n, double g) {
     constexpr double kLog2e = 1.4426950408889634074;  // 1 / ln 2
     constexpr double kLn2 = 0.69314718055994530942;

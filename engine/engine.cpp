@@ -679,8 +679,9 @@ private:
 
 // Gives the pages of freed blocks back to the system. The tiles of a band just written were
 // freed, but glibc keeps freed heap pages in the process: as tiles of several sizes come and go
-// (Defocus's big ones among them, Node::tileSize) the 4K Defocus scene peaked 889 MiB without
-// this, 773 MiB with it, in the same time (it only walks the free lists, once a band).
+// (Defocus's big ones among them, Node::tileSize) the 4K Defocus scene peaks 808 MiB without
+// this and 590 MiB with it. The pages given back are faulted in again by later tiles, which costs
+// that scene about 10% of its time (2026-12-25, docs/benchmarks.md): the memory bound comes first.
 void returnFreedMemory() {
 #ifdef __GLIBC__
     malloc_trim(0);
